@@ -124,7 +124,7 @@ fn sample_rate(voice: &str) -> u32 {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let text = super::say::read_text(args.text.as_deref(), args.file.as_deref())?;
     let format = match args.input.as_str() {
-        "auto" => super::say::detect(&text),
+        "auto" => InputFormat::detect(&text),
         other => other.parse()?,
     };
     if format == InputFormat::MaryXml && args.emotion.is_some() {
@@ -136,7 +136,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => EmotionPoint::NEUTRAL,
     };
     let prosody = VoiceProsody::builtin(&args.voice)?;
-    let docs: Vec<_> = super::say::documents(&text, format, &emotion, &prosody)?.collect();
+    let docs: Vec<_> = talking_head::speech::frontend::sentence_documents(&text, format, &emotion, &prosody)?
+            .collect();
     for d in &docs {
         for w in &d.warnings {
             eprintln!("warning: {w}");

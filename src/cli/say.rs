@@ -16,8 +16,7 @@ use std::time::{Duration, Instant};
 use talking_head::audio::wav::{write_wav, OUTPUT_RATES};
 use talking_head::audio::{Output, Pace};
 use talking_head::emotion::EmotionPoint;
-use talking_head::speech::document::{Document, Paragraph};
-use talking_head::speech::frontend::Frontend;
+use talking_head::speech::frontend::sentence_documents;
 use talking_head::speech::input::InputFormat;
 use talking_head::speech::synth::open::open_voice;
 use talking_head::speech::synth::Pcm;
@@ -74,45 +73,6 @@ pub struct Args {
 /// Seconds of audio the queue to the device holds.
 const QUEUE_SECONDS: usize = 4;
 
-/// The input format of `text` when `auto`: by its root element.
-pub(crate) fn detect(text: &str) -> InputFormat {
-    let t = text.trim_start_matches('\u{feff}').trim_start();
-    if !t.starts_with('<') {
-        return InputFormat::Text;
-    }
-    // Skip the XML declaration, comments and doctype; look at the first element's name.
-    let mut rest = t;
-    loop {
-        rest = rest.trim_start();
-        if let Some(r) = rest.strip_prefix("<?") {
-            rest = r.split_once("?>").map_or("", |x| x.1);
-        } else if let Some(r) = rest.strip_prefix("<!--") {
-            rest = r.split_once("-->").map_or("", |x| x.1);
-        } else if let Some(r) = rest.strip_prefix("<!") {
-            rest = r.split_once('>').map_or("", |x| x.1);
-        } else {
-            break;
-        }
-    }
-    let name: String = rest
-        .trim_start_matches('<')
-        .chars()
-        .take_while(|c| c.is_alphanumeric() || matches!(c, ':' | '-' | '_'))
-        .collect();
-    match name
-        .rsplit(':')
-        .next()
-        .unwrap_or("")
-        .to_ascii_lowercase()
-        .as_str()
-    {
-        "maryxml" => InputFormat::MaryXml,
-        "speak" => InputFormat::Ssml,
-        "emotionml" => InputFormat::EmotionMl,
-        _ => InputFormat::Text,
-    }
-}
-
 fn read_input(args: &Args) -> anyhow::Result<String> {
     read_text(args.text.as_deref(), args.file.as_deref())
 }
@@ -142,45 +102,13 @@ pub(crate) fn read_text(
 /// The sentences to synthesize, one segment run each, produced lazily.
 type Sentences = Box<dyn Iterator<Item = (Vec<Segment>, Vec<String>)> + Send>;
 
-/// The sentences of an input as `say` speaks them, one document each, produced lazily:
-/// a MaryXML document is processed whole (completing what it lacks) and split into its
-/// sentences; other inputs are streamed by the front end.
-pub(crate) type Documents = Box<dyn Iterator<Item = Document> + Send>;
-
-/// The input's sentences, one document each, in the order `say` speaks them.
-pub(crate) fn documents(
-    text: &str,
-    format: InputFormat,
-    emotion: &EmotionPoint,
-    voice: &VoiceProsody,
-) -> anyhow::Result<Documents> {
-    let frontend = Frontend::shared()?;
-    if format == InputFormat::MaryXml {
-        let doc = frontend.process(text, format, emotion, voice)?;
-        let mut warnings = doc.warnings.clone();
-        let docs: Vec<Document> = doc
-            .sentences()
-            .map(|s| Document {
-                paragraphs: vec![Paragraph {
-                    sentences: vec![s.clone()],
-                }],
-                warnings: std::mem::take(&mut warnings),
-                ..Document::default()
-            })
-            .collect();
-        return Ok(Box::new(docs.into_iter()));
-    }
-    let stream = frontend.stream(text, format, emotion, voice)?;
-    Ok(Box::new(stream))
-}
-
 fn sentences(
     text: &str,
     format: InputFormat,
     emotion: &EmotionPoint,
     voice: &VoiceProsody,
 ) -> anyhow::Result<Sentences> {
-    let docs = documents(text, format, emotion, voice)?;
+    let docs = sentence_documents(text, format, emotion, voice)?;
     Ok(Box::new(docs.map(|doc| (doc.segments(), doc.warnings))))
 }
 
@@ -202,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let text = read_input(&args)?;
     let format = match args.input.as_str() {
-        "auto" => detect(&text),
+        "auto" => InputFormat::detect(&text),
         other => other.parse()?,
     };
     if format == InputFormat::MaryXml && args.emotion.is_some() {
@@ -326,27 +254,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn markup_is_recognised_by_its_root_element() {
-        assert_eq!(detect("Hello there."), InputFormat::Text);
-        assert_eq!(
-            detect("  <speak version=\"1.1\">Hi</speak>"),
-            InputFormat::Ssml
-        );
-        assert_eq!(
-            detect("<?xml version=\"1.0\"?>\n<!-- x -->\n<maryxml xmlns=\"http://mary.dfki.de/2002/MaryXML\">"),
-            InputFormat::MaryXml
-        );
-        assert_eq!(
-            detect("<emo:emotionml xmlns:emo=\"x\">"),
-            InputFormat::EmotionMl
-        );
-        assert_eq!(detect("<b>bold</b> text"), InputFormat::Text);
-    }
 }

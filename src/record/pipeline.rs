@@ -26,8 +26,8 @@ use crate::render::{
     face_adapter, Camera, CameraPreset, FrameState, Gpu, GpuOptions, Look, OffscreenTarget,
     RegionTint, Renderer, View,
 };
-use crate::speech::document::{Document, Paragraph};
-use crate::speech::frontend::Frontend;
+use crate::speech::document::Document;
+use crate::speech::frontend::sentence_documents;
 use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
 use crate::speech::synth::Pcm;
@@ -148,37 +148,6 @@ fn format_of(name: Option<&str>) -> Result<InputFormat, RecordError> {
     }
 }
 
-/// The sentences of a text, one document each, as the `say` command speaks them.
-fn sentences(
-    text: &str,
-    format: InputFormat,
-    emotion: &EmotionPoint,
-    prosody: &VoiceProsody,
-) -> Result<Vec<Document>, RecordError> {
-    let frontend = Frontend::shared()?;
-    let docs: Vec<Document> = frontend.stream(text, format, emotion, prosody)?.collect();
-    // One sentence per document.
-    let mut out = Vec::new();
-    for doc in docs {
-        let warnings = doc.warnings.clone();
-        let mut first = true;
-        for s in doc.sentences() {
-            let mut one = Document {
-                paragraphs: vec![Paragraph {
-                    sentences: vec![s.clone()],
-                }],
-                ..Document::default()
-            };
-            if first {
-                one.warnings = warnings.clone();
-                first = false;
-            }
-            out.push(one);
-        }
-    }
-    Ok(out)
-}
-
 fn silence(samples: usize) -> Vec<f32> {
     vec![0.0; samples]
 }
@@ -224,11 +193,11 @@ impl Plan {
             }
             let start_ms = samples_to_ms(audio.len());
             let text = part.text.as_deref().map(str::trim).unwrap_or("");
-            let docs = if text.is_empty() {
+            let docs: Vec<Document> = if text.is_empty() {
                 Vec::new()
             } else {
                 let format = format_of(part.input.as_deref())?;
-                sentences(text, format, &emotion, &prosody)?
+                sentence_documents(text, format, &emotion, &prosody)?.collect()
             };
             for d in &docs {
                 notes.extend(d.warnings.iter().cloned());

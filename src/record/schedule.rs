@@ -48,14 +48,6 @@ pub fn frame_time(index: u64, fps: u32) -> FrameTime {
     }
 }
 
-/// Simulation steps needed to show every frame of a recording of `frames` frames at `fps`.
-pub fn steps_needed(frames: u64, fps: u32) -> u64 {
-    if frames == 0 {
-        return 0;
-    }
-    frame_time(frames - 1, fps).step + 1
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,6 +68,9 @@ mod tests {
         let f = frame_time(3, 40); // 75 ms: exactly step 3
         assert_eq!(f.step, 3);
         assert_eq!(f.alpha, 0.0);
-        assert_eq!(steps_needed(50, 25), 79); // frame 49 at 1.96 s lies between states 78 and 79
+        // Frame 49 at 1.96 s lies between states 78 and 79.
+        let f = frame_time(49, 25);
+        assert_eq!(f.step, 78);
+        assert!((f.alpha - 0.4).abs() < 1e-6);
     }
 }

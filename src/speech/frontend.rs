@@ -218,6 +218,64 @@ impl Frontend {
     }
 }
 
+/// The sentences of an input, one [`Document`] each, produced lazily: what `say`, `animate`,
+/// `record` and the app speak. Text, SSML and EmotionML are parsed and normalised at once and
+/// each sentence realised when the iterator reaches it ([`Frontend::stream`]); a MaryXML
+/// document is read and completed whole ([`Frontend::process`]) and split into its sentences.
+/// The front end's warnings come with the first document.
+pub fn sentence_documents(
+    text: &str,
+    format: InputFormat,
+    emotion: &EmotionPoint,
+    voice: &VoiceProsody,
+) -> Result<SentenceDocuments, SpeechError> {
+    let frontend = Frontend::shared()?;
+    let inner = if format == InputFormat::MaryXml {
+        let doc = frontend.process(text, format, emotion, voice)?;
+        Inner::Read(split_sentences(doc).into_iter())
+    } else {
+        Inner::Stream(frontend.stream(text, format, emotion, voice)?)
+    };
+    Ok(SentenceDocuments { inner })
+}
+
+/// A document cut into one document per sentence; its warnings go with the first.
+fn split_sentences(doc: Document) -> Vec<Document> {
+    let mut warnings = doc.warnings.clone();
+    doc.sentences()
+        .map(|s| Document {
+            paragraphs: vec![Paragraph {
+                sentences: vec![s.clone()],
+            }],
+            warnings: std::mem::take(&mut warnings),
+            ..Document::default()
+        })
+        .collect()
+}
+
+/// The sentences of an input, one document each (see [`sentence_documents`]).
+#[derive(Debug)]
+pub struct SentenceDocuments {
+    inner: Inner,
+}
+
+#[derive(Debug)]
+enum Inner {
+    Stream(SentenceStream<'static>),
+    Read(std::vec::IntoIter<Document>),
+}
+
+impl Iterator for SentenceDocuments {
+    type Item = Document;
+
+    fn next(&mut self) -> Option<Document> {
+        match &mut self.inner {
+            Inner::Stream(s) => s.next(),
+            Inner::Read(r) => r.next(),
+        }
+    }
+}
+
 /// One call: text, SSML, EmotionML or MaryXML in, a complete document out.
 pub fn process(
     text: &str,
@@ -252,6 +310,34 @@ mod tests {
         let joined: Vec<Sentence> = parts.iter().flat_map(|d| d.sentences().cloned()).collect();
         let direct: Vec<Sentence> = whole.sentences().cloned().collect();
         assert_eq!(joined, direct);
+    }
+
+    #[test]
+    fn every_input_form_gives_one_document_per_sentence() {
+        let text = "One here. Two there? Three!";
+        let docs: Vec<Document> =
+            sentence_documents(text, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice())
+                .expect("text")
+                .collect();
+        assert_eq!(docs.len(), 3);
+        assert!(docs.iter().all(|d| d.sentences().count() == 1));
+        // The same sentences as MaryXML come back one by one too.
+        let whole = process(text, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice()).expect("doc");
+        let xml = crate::speech::maryxml::write(&whole);
+        let read: Vec<Document> =
+            sentence_documents(&xml, InputFormat::MaryXml, &EmotionPoint::NEUTRAL, &voice())
+                .expect("maryxml")
+                .collect();
+        assert_eq!(read.len(), 3);
+        assert!(read.iter().all(|d| d.sentences().count() == 1));
+        // Bad markup is a typed error, not a panic.
+        assert!(sentence_documents(
+            "<speak><p>open",
+            InputFormat::Ssml,
+            &EmotionPoint::NEUTRAL,
+            &voice()
+        )
+        .is_err());
     }
 
     #[test]

@@ -62,6 +62,55 @@ impl std::str::FromStr for InputFormat {
     }
 }
 
+impl InputFormat {
+    /// The form of an input by its root element: `speak` is SSML, `emotionml` EmotionML,
+    /// `maryxml` MaryXML (an XML declaration, comments and a doctype before it are skipped);
+    /// anything else, markup-like or not, is plain text.
+    ///
+    /// ```
+    /// use talking_head::speech::input::InputFormat;
+    /// assert_eq!(InputFormat::detect("<speak>Hi</speak>"), InputFormat::Ssml);
+    /// assert_eq!(InputFormat::detect("Hi <b>there</b>"), InputFormat::Text);
+    /// ```
+    pub fn detect(text: &str) -> InputFormat {
+        let t = text.trim_start_matches('\u{feff}').trim_start();
+        if !t.starts_with('<') {
+            return InputFormat::Text;
+        }
+        // Skip the XML declaration, comments and doctype; look at the first element's name.
+        let mut rest = t;
+        loop {
+            rest = rest.trim_start();
+            if let Some(r) = rest.strip_prefix("<?") {
+                rest = r.split_once("?>").map_or("", |x| x.1);
+            } else if let Some(r) = rest.strip_prefix("<!--") {
+                rest = r.split_once("-->").map_or("", |x| x.1);
+            } else if let Some(r) = rest.strip_prefix("<!") {
+                rest = r.split_once('>').map_or("", |x| x.1);
+            } else {
+                break;
+            }
+        }
+        let name: String = rest
+            .trim_start_matches('<')
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || matches!(c, ':' | '-' | '_'))
+            .collect();
+        match name
+            .rsplit(':')
+            .next()
+            .unwrap_or("")
+            .to_ascii_lowercase()
+            .as_str()
+        {
+            "maryxml" => InputFormat::MaryXml,
+            "speak" => InputFormat::Ssml,
+            "emotionml" => InputFormat::EmotionMl,
+            _ => InputFormat::Text,
+        }
+    }
+}
+
 /// The markup in force for a piece of text.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Context {
@@ -305,6 +354,24 @@ fn parse_plain(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn markup_is_recognised_by_its_root_element() {
+        assert_eq!(InputFormat::detect("Hello there."), InputFormat::Text);
+        assert_eq!(
+            InputFormat::detect("  <speak version=\"1.1\">Hi</speak>"),
+            InputFormat::Ssml
+        );
+        assert_eq!(
+            InputFormat::detect("<?xml version=\"1.0\"?>\n<!-- x -->\n<maryxml xmlns=\"http://mary.dfki.de/2002/MaryXML\">"),
+            InputFormat::MaryXml
+        );
+        assert_eq!(
+            InputFormat::detect("<emo:emotionml xmlns:emo=\"x\">"),
+            InputFormat::EmotionMl
+        );
+        assert_eq!(InputFormat::detect("<b>bold</b> text"), InputFormat::Text);
+    }
+
     use super::*;
     use crate::emotion::EmotionModel;
 
