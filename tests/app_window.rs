@@ -6,7 +6,8 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
-use talking_head::app::sim_thread::{Clock, MockClock};
+use talking_head::app::sim_thread::{Clock, MockClock, Published};
+use talking_head::app::speech::{silent_audio, SpeechStatus};
 use talking_head::app::{face_stepper, App, Settings};
 use talking_head::controls::Control;
 use talking_head::emotion::{BlendRule, EmotionModel};
@@ -24,6 +25,8 @@ fn app(clock: Arc<MockClock>) -> App {
     let model = EmotionModel::builtin().expect("emotion data");
     let settings = Settings::builtin().expect("settings");
     let mut app = App::new(model, settings, clock, Box::new(face_stepper));
+    // A mock audio sink: consumes the samples in real time, silently.
+    app.set_audio_opener(silent_audio());
     app.start_simulation(head()).expect("simulation thread");
     app
 }
@@ -86,10 +89,11 @@ fn clicking_anger_in_the_window_moves_the_face_there_smoothly() {
     // A second later it has arrived.
     run_steps(&mut h, &clock, 40);
     let now = h.state_mut().sim().expect("sim").latest().clone();
+    // The face's own controls (breathing moves head and nostrils on top of them).
     assert!(
-        now.current.controls.max_abs_diff(&goal) < 1e-3,
+        now.current.face.max_abs_diff(&goal) < 1e-3,
         "{:?}",
-        now.current.controls
+        now.current.face
     );
 }
 
@@ -146,11 +150,10 @@ fn the_window_sliders_show_the_blend_and_an_override_reaches_the_face() {
     assert_eq!(h.state().target()[Control::JawOpen], 0.6);
     run_steps(&mut h, &clock, 60);
     let now = h.state_mut().sim().expect("sim").latest().clone();
-    assert!((now.current.controls[Control::JawOpen] - 0.6).abs() < 1e-3);
+    assert!((now.current.face[Control::JawOpen] - 0.6).abs() < 1e-3);
     // The rest still follows the emotion.
     assert!(
-        (now.current.controls[Control::ZygomaticusMajorR]
-            - blend.controls[Control::ZygomaticusMajorR])
+        (now.current.face[Control::ZygomaticusMajorR] - blend.controls[Control::ZygomaticusMajorR])
             .abs()
             < 1e-3
     );
@@ -202,5 +205,223 @@ fn shame_blushes_the_face_over_seconds_and_the_blush_fades_slower() {
     assert!(
         after > 0.5 * levels[119] && after < levels[119],
         "fading: {after}"
+    );
+}
+
+fn latest(h: &mut Harness<'static, App>) -> Published {
+    h.state_mut().sim().expect("sim").latest().clone()
+}
+
+/// The distance between the lip landmarks in a published state, mm.
+fn lip_gap_mm(p: &Published) -> f32 {
+    let head = head();
+    let node = |name: &str| p.current.nodes[head.landmark_nodes[name] as usize];
+    node("upper_lip_mid").distance(node("lower_lip_mid")) * 1000.0
+}
+
+/// Waits (real time) until the utterance has reached `want`.
+fn wait_for_status(h: &mut Harness<'static, App>, want: fn(&SpeechStatus) -> bool) -> SpeechStatus {
+    let until = std::time::Instant::now() + Duration::from_secs(120);
+    loop {
+        h.step();
+        let status = h.state().speech().expect("an utterance").status();
+        if want(&status) || std::time::Instant::now() > until {
+            return status;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn type_speech(h: &mut Harness<'static, App>, text: &str) {
+    h.state_mut().speech_panel.text = text.into();
+    h.step();
+}
+
+#[test]
+fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    run_steps(&mut h, &clock, 40);
+    let before = latest(&mut h);
+    assert!(before.speaking.is_none());
+    type_speech(&mut h, "Papa bought a map. Bob, open the big box!");
+    h.get_by_label("Speak").click();
+    h.step();
+    let status = wait_for_status(&mut h, |s| !matches!(s, SpeechStatus::Synthesizing));
+    assert!(
+        matches!(status, SpeechStatus::Speaking { .. }),
+        "speaking: {status:?}"
+    );
+    // The audio plays in real time; the face follows its clock step by step.
+    let joy = h.state().model().lexicon.lookup("joy").expect("joy").point;
+    let (mut jaw_max, mut gap_min, mut gap_max, mut moved, mut smile) =
+        (0.0f32, f32::MAX, 0.0f32, 0.0f32, 0.0f32);
+    let mut spoken_at = Vec::new();
+    let mut changed_emotion = false;
+    let until = std::time::Instant::now() + Duration::from_secs(30);
+    while std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(15));
+        run_steps(&mut h, &clock, 1);
+        let p = latest(&mut h);
+        if let Some((_, t)) = p.speaking {
+            spoken_at.push(t);
+            // Halfway through, the user picks joy: the face smiles at once, mid-utterance.
+            if t > 1200.0 && !changed_emotion {
+                h.state_mut().emotion.point = joy;
+                changed_emotion = true;
+            }
+        } else if !spoken_at.is_empty() {
+            break;
+        }
+        jaw_max = jaw_max.max(p.current.controls[Control::JawOpen]);
+        let gap = lip_gap_mm(&p);
+        gap_min = gap_min.min(gap);
+        gap_max = gap_max.max(gap);
+        moved = moved.max(
+            p.current
+                .nodes
+                .iter()
+                .zip(&before.current.nodes)
+                .map(|(a, b)| a.distance(*b) * 1000.0)
+                .fold(0.0, f32::max),
+        );
+        if p.speaking.is_some() && changed_emotion {
+            smile = smile.max(p.current.face[Control::ZygomaticusMajorL]);
+        }
+    }
+    assert!(
+        spoken_at.len() > 20,
+        "the face spoke for {} steps",
+        spoken_at.len()
+    );
+    assert!(
+        spoken_at.windows(2).all(|w| w[1] >= w[0]),
+        "the time-line follows the audio clock forward"
+    );
+    assert!(jaw_max > 0.2, "the jaw opens to speak: {jaw_max}");
+    assert!(
+        gap_max - gap_min > 3.0,
+        "the lips open and close: {gap_min:.1}-{gap_max:.1} mm"
+    );
+    assert!(moved > 3.0, "the skin moves: {moved:.1} mm");
+    assert!(changed_emotion, "the utterance lasted past 1.2 s");
+    assert!(smile > 0.3, "joy reaches the face while speaking: {smile}");
+    let end = wait_for_status(&mut h, |s| matches!(s, SpeechStatus::Finished));
+    assert_eq!(end, SpeechStatus::Finished);
+}
+
+#[test]
+fn stop_ends_the_utterance_and_the_face_returns_to_rest() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    type_speech(
+        &mut h,
+        "This is a long sentence that goes on and on. And here is another one after it. \
+         And a third one, so there is plenty left to stop.",
+    );
+    h.get_by_label("Speak").click();
+    h.step();
+    let status = wait_for_status(&mut h, |s| !matches!(s, SpeechStatus::Synthesizing));
+    assert!(
+        matches!(status, SpeechStatus::Speaking { .. }),
+        "{status:?}"
+    );
+    let until = std::time::Instant::now() + Duration::from_secs(20);
+    while latest(&mut h).speaking.is_none_or(|(_, t)| t < 300.0) {
+        assert!(
+            std::time::Instant::now() < until,
+            "the face never started speaking"
+        );
+        std::thread::sleep(Duration::from_millis(15));
+        run_steps(&mut h, &clock, 1);
+    }
+    h.get_by_label("Stop").click();
+    h.step();
+    let status = wait_for_status(&mut h, |s| matches!(s, SpeechStatus::Stopped));
+    assert_eq!(status, SpeechStatus::Stopped);
+    run_steps(&mut h, &clock, 2);
+    assert!(
+        latest(&mut h).speaking.is_none(),
+        "the face stopped speaking"
+    );
+    run_steps(&mut h, &clock, 40);
+    let p = latest(&mut h);
+    assert!(p.speaking.is_none());
+    assert!(
+        p.current.face[Control::JawOpen] < 0.02,
+        "the mouth rests again: {}",
+        p.current.face[Control::JawOpen]
+    );
+    assert!(!h.state().is_speaking());
+}
+
+#[test]
+fn an_empty_text_says_so_and_starts_no_utterance() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    type_speech(&mut h, "   \n  ");
+    h.get_by_label("Speak").click();
+    h.step();
+    let message = h.state().speech_panel.message.clone().expect("a message");
+    assert!(message.contains("nothing to say"), "{message}");
+    assert!(h.state().speech().is_none(), "no utterance");
+    h.get_by_label(message.as_str());
+    // Punctuation alone has no words: the worker says so, and nothing is played.
+    type_speech(&mut h, "?! ...");
+    h.get_by_label("Speak").click();
+    h.step();
+    let status = wait_for_status(&mut h, |s| !matches!(s, SpeechStatus::Synthesizing));
+    match status {
+        SpeechStatus::Failed(e) => assert!(e.contains("nothing to say"), "{e}"),
+        other => panic!("expected a message, got {other:?}"),
+    }
+    run_steps(&mut h, &clock, 4);
+    assert!(latest(&mut h).speaking.is_none());
+}
+
+#[test]
+fn the_live_face_breathes_faster_when_excited() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    fn breaths(h: &mut Harness<'static, App>, clock: &MockClock, word: &str) -> usize {
+        let point = h.state().model().lexicon.lookup(word).expect("word").point;
+        h.state_mut().emotion.point = point;
+        h.step();
+        run_steps(h, clock, 80);
+        // Breaths begun in 20 s, from the head's pitch over the face's own.
+        let (mut last, mut rising, mut count) = (f32::NAN, false, 0);
+        for _ in 0..800 {
+            clock.advance(DT);
+            let due = (clock.now().as_nanos() / DT.as_nanos()) as u64;
+            assert!(h
+                .state_mut()
+                .sim()
+                .expect("sim")
+                .wait_for_step(due, Duration::from_secs(20)));
+            let p = latest(h);
+            let pitch = p.current.controls[Control::HeadPitch] - p.current.face[Control::HeadPitch];
+            assert!(pitch >= -1e-6, "breathing only lifts the head: {pitch}");
+            if last.is_finite() && (pitch - last).abs() > 1e-7 {
+                let up = pitch > last;
+                if up && !rising {
+                    count += 1;
+                }
+                rising = up;
+            }
+            last = pitch;
+        }
+        count
+    }
+    let calm = breaths(&mut h, &clock, "relaxed");
+    let excited = breaths(&mut h, &clock, "excited");
+    eprintln!("breaths in 20 s: relaxed {calm}, excited {excited}");
+    assert!(calm >= 2, "the face breathes when calm: {calm} in 20 s");
+    assert!(
+        excited > calm + 2,
+        "{excited} breaths excited vs {calm} calm in 20 s"
     );
 }

@@ -259,7 +259,13 @@ impl Animator {
     /// The face's controls at t (ms from the start of the audio).
     pub fn sample(&self, t: f64) -> FaceControls {
         let t = if t.is_finite() { t } else { 0.0 };
-        combine::combine(&self.channels(t), self.lips.table(), &self.params.combine)
+        self.combine(&self.channels(t))
+    }
+
+    /// Channels combined by this animation's rules (for callers that change a channel first,
+    /// as the app does with the expression when the user picks another emotion mid-sentence).
+    pub fn combine(&self, channels: &Channels) -> FaceControls {
+        combine::combine(channels, self.lips.table(), &self.params.combine)
     }
 
     /// The phone under way at t.

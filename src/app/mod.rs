@@ -10,8 +10,9 @@
 //!   ([`triple`]), so neither waits for the other;
 //! - "head-load" builds the head and bakes its light once at start-up, so the window opens at
 //!   once;
-//! - rodio's thread plays the audio output (silence until speech is wired in); with no audio
-//!   device the app runs without it and says so once.
+//! - "tts" ([`speech`]) turns the text box into speech and a face time-line sentence by
+//!   sentence when Speak is pressed; rodio's thread plays it, and its sample clock drives the
+//!   face; with no audio device a silent output paced by the wall clock stands in (said once).
 //!
 //! Main entry: [`run`] with [`AppOptions`]; [`window::App`] is the eframe application.
 //!
@@ -23,6 +24,7 @@ pub mod face_view;
 pub mod headless;
 pub mod settings;
 pub mod sim_thread;
+pub mod speech;
 pub mod triple;
 pub mod window;
 
@@ -245,13 +247,14 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
             if let Some(p) = start_point {
                 app.start_at(p);
             }
-            match crate::audio::Output::open_default(16_000, 16_000) {
-                Ok((output, _writer)) => app.set_audio(output),
-                Err(e) => {
-                    let msg = format!("no audio device ({e}): the face animates without sound");
-                    eprintln!("note: {msg}");
-                    app.notice(msg);
-                }
+            // Each utterance opens the device anew; this only finds out once whether there is one.
+            if let Err(e) = crate::audio::Output::open_default(16_000, 1_600) {
+                let msg = format!(
+                    "no audio device ({e}): the face speaks silently, clocked by the wall clock"
+                );
+                eprintln!("note: {msg}");
+                app.notice(msg);
+                app.set_audio_opener(speech::silent_audio());
             }
             if let Err(e) = app.load_head_in_background(look) {
                 if let Ok(mut s) = setup_error2.lock() {

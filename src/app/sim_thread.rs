@@ -12,6 +12,14 @@
 //!   owes (at most [`SimConfig::max_catch_up`] of them; older ones are dropped and counted).
 //! - Controls move toward the target through a critically damped second-order filter, so the
 //!   face eases into a new expression instead of jumping.
+//! - Speech: the "tts" worker starts an utterance with [`SimCommand::Speak`] (its audio clock)
+//!   and sends it sentence by sentence ([`SimCommand::SpeechPart`]); each step the thread reads
+//!   the audio position and samples the sentence under way there, with the expression shifted
+//!   by however far the user's eased target has moved since the sentence was planned (a new
+//!   emotion shows at once). [`SimThread::stop_speech`] ends it at the next step.
+//! - Breathing ([`SimCommand::Breathing`]): a [`LiveBreathing`] cycle at the activation of the
+//!   emotion shown ([`SimThread::set_activation`]), in-breaths only in the pauses of speech,
+//!   added on top of the face's controls by [`BreathingRules::apply`].
 //! - Every wake-up publishes a [`Published`] value: the last two states with their times, and
 //!   the schedule's statistics. [`Published::interpolate`] gives the state to draw at a given
 //!   time, between the two.
@@ -31,7 +39,10 @@
 //! ```
 
 use super::triple::{triple_buffer, Reader, Writer};
+use crate::animation::clock::MediaClock;
+use crate::animation::Animator;
 use crate::controls::{Control, FaceControls, CONTROL_COUNT};
+use crate::emotion::bodily::{BreathingRules, LiveBreathing};
 use glam::Vec3;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
@@ -186,13 +197,57 @@ impl SimConfig {
     }
 }
 
-/// What the UI asks of the thread.
-#[derive(Debug, Clone, PartialEq)]
+/// One sentence of an utterance, planned and synthesized, ready to play.
+#[derive(Debug, Clone)]
+pub struct SpeechPart {
+    /// Where the sentence's time-line has its 0 on the utterance's time-line, ms (the length
+    /// of the sentences before it).
+    pub start_ms: f64,
+    /// The sentence's animation.
+    pub animator: Arc<Animator>,
+    /// The blended expression (without the expert overrides) of the emotion it was planned
+    /// with: while it plays, the expression is shifted by the user's eased target minus this.
+    pub base: FaceControls,
+    /// The activation it was planned with.
+    pub base_activation: f64,
+}
+
+/// The start of an utterance.
+#[derive(Clone)]
+pub struct SpeechStart {
+    /// Which utterance (increasing).
+    pub id: u64,
+    /// Where playback is (the audio device's clock, or a silent one paced by the wall clock).
+    pub clock: Arc<dyn MediaClock>,
+    /// Audio before the time-line's 0 (the silence the animation's lead-in plays over), ms.
+    pub lead_ms: f64,
+}
+
+impl std::fmt::Debug for SpeechStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpeechStart")
+            .field("id", &self.id)
+            .field("position_ms", &self.clock.position_ms())
+            .field("lead_ms", &self.lead_ms)
+            .finish()
+    }
+}
+
+/// What the UI (and the speech worker) ask of the thread.
+#[derive(Debug, Clone)]
 pub enum SimCommand {
     /// Move toward these controls (eased).
     Target(FaceControls),
     /// Take these controls at once, without easing (start-up, tests).
     Jump(FaceControls),
+    /// Breathe by these rules (`None`: no breathing).
+    Breathing(Option<Arc<BreathingRules>>),
+    /// Start playing an utterance (replacing one under way).
+    Speak(SpeechStart),
+    /// The next sentence of utterance `id`.
+    SpeechPart(u64, Box<SpeechPart>),
+    /// Utterance `id` has no more sentences: it ends after the last one's tail.
+    SpeechEnd(u64),
 }
 
 /// One simulated state.
@@ -204,8 +259,12 @@ pub struct FaceSample {
     pub time: Duration,
     /// Skin node positions.
     pub nodes: Vec<Vec3>,
-    /// The controls it was stepped with.
+    /// The controls it was stepped with (the face's and breathing).
     pub controls: FaceControls,
+    /// The face's controls before breathing was added (eased target or speech).
+    pub face: FaceControls,
+    /// Lung volume of the breathing cycle, 0-1.
+    pub breath: f32,
 }
 
 /// The schedule's record, kept by the thread.
@@ -260,6 +319,8 @@ pub struct Published {
     pub target: FaceControls,
     /// The schedule so far.
     pub stats: SimStats,
+    /// The utterance being played, if any, and the position on its time-line, ms.
+    pub speaking: Option<(u64, f64)>,
 }
 
 impl Published {
@@ -311,9 +372,19 @@ pub struct SimThread {
     snapshots: Reader<Published>,
     stop: Arc<AtomicBool>,
     step: Arc<AtomicU64>,
+    inputs: Arc<Inputs>,
     clock: Arc<dyn Clock>,
     config: SimConfig,
     thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// What the UI sets without a message: read by the thread at every step.
+#[derive(Debug, Default)]
+struct Inputs {
+    /// The activation of the emotion shown (f64 bits).
+    activation: AtomicU64,
+    /// Utterances with an id up to this are stopped.
+    stopped: AtomicU64,
 }
 
 impl std::fmt::Debug for SimThread {
@@ -361,16 +432,20 @@ impl SimThread {
             time: Duration::ZERO,
             nodes: stepper.skin_nodes().to_vec(),
             controls: FaceControls::neutral(),
+            face: FaceControls::neutral(),
+            breath: 0.0,
         };
         let first = Published {
             previous: start.clone(),
             current: start,
             target: FaceControls::neutral(),
             stats: SimStats::default(),
+            speaking: None,
         };
         let (writer, reader) = triple_buffer(first);
         let stop = Arc::new(AtomicBool::new(false));
         let step = Arc::new(AtomicU64::new(0));
+        let inputs = Arc::new(Inputs::default());
         // The schedule starts now, on the caller's thread, so a test's clock cannot move
         // before the thread has read it.
         let start = clock.now();
@@ -383,6 +458,7 @@ impl SimThread {
             out: writer,
             stop: Arc::clone(&stop),
             step: Arc::clone(&step),
+            inputs: Arc::clone(&inputs),
         };
         let thread = std::thread::Builder::new()
             .name("sim".into())
@@ -393,10 +469,33 @@ impl SimThread {
             snapshots: reader,
             stop,
             step,
+            inputs,
             clock,
             config,
             thread: Some(thread),
         })
+    }
+
+    /// A sender for the speech worker: it may wait (the thread drains the channel every step),
+    /// the UI never does.
+    pub fn speech_sender(&self) -> SyncSender<SimCommand> {
+        self.commands.clone()
+    }
+
+    /// Sets the activation of the emotion shown (breathing follows it).
+    pub fn set_activation(&self, activation: f64) {
+        let a = if activation.is_finite() {
+            activation
+        } else {
+            0.0
+        };
+        self.inputs.activation.store(a.to_bits(), Ordering::Release);
+    }
+
+    /// Stops utterance `id` (and any older one) at the next step; its later commands are
+    /// ignored.
+    pub fn stop_speech(&self, id: u64) {
+        self.inputs.stopped.fetch_max(id, Ordering::AcqRel);
     }
 
     /// Sends a command without waiting. When the channel is full the command is kept (a newer
@@ -479,6 +578,89 @@ struct Worker {
     out: Writer<Published>,
     stop: Arc<AtomicBool>,
     step: Arc<AtomicU64>,
+    inputs: Arc<Inputs>,
+}
+
+/// An utterance being played.
+struct Speech {
+    id: u64,
+    clock: Arc<dyn MediaClock>,
+    lead_ms: f64,
+    parts: Vec<SpeechPart>,
+    ended: bool,
+}
+
+fn smoothstep(x: f64) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    (x * x * (3.0 - 2.0 * x)) as f32
+}
+
+impl Speech {
+    /// The position on the utterance's time-line, ms.
+    fn time_ms(&self) -> f64 {
+        let t = self.clock.position_ms() - self.lead_ms;
+        if t.is_finite() {
+            t
+        } else {
+            -self.lead_ms
+        }
+    }
+
+    /// Whether everything has been played, tails included.
+    fn over(&self, t: f64) -> bool {
+        self.ended
+            && self
+                .parts
+                .last()
+                .is_none_or(|p| t >= p.start_ms + p.animator.duration_ms())
+    }
+
+    /// One part's controls at `t` with the expression shifted by `user - base`.
+    fn part_sample(p: &SpeechPart, t: f64, user: &FaceControls) -> FaceControls {
+        let mut ch = p.animator.channels(t - p.start_ms);
+        for &c in Control::ALL {
+            let v = ch.expression.get(c) + user.get(c) - p.base.get(c);
+            ch.expression.set(c, c.clamp(v));
+        }
+        p.animator.combine(&ch)
+    }
+
+    /// The face's controls and activation at `t`, given the user's eased target; `None` before
+    /// the first sentence's time-line begins.
+    fn sample(&self, t: f64, user: &FaceControls, activation: f64) -> Option<(FaceControls, f64)> {
+        let begins = |p: &SpeechPart| p.start_ms + p.animator.start_ms();
+        let i = self.parts.partition_point(|p| begins(p) <= t);
+        if i == 0 {
+            return None;
+        }
+        let p = &self.parts[i - 1];
+        let mut c = Self::part_sample(p, t, user);
+        // The next sentence's lead-in cross-fades from the end of the one before.
+        let join = (-p.animator.start_ms()).max(1.0);
+        let since = t - begins(p);
+        if i >= 2 && since < join {
+            let before = Self::part_sample(&self.parts[i - 2], t, user);
+            c = before.lerp(&c, smoothstep(since / join));
+        }
+        let a = p.animator.emotion().point_at(t - p.start_ms).activation + activation
+            - p.base_activation;
+        Some((c, a))
+    }
+
+    /// The phrases under way or ahead, as (start, end) in seconds on the breathing clock
+    /// (`now_s` is `t` there).
+    fn phrases(&self, t: f64, now_s: f64, out: &mut Vec<(f64, f64)>) {
+        for p in &self.parts {
+            for s in &p.animator.utterance().sentences {
+                for ph in &s.phrases {
+                    let (a, b) = (p.start_ms + ph.start_ms, p.start_ms + ph.end_ms);
+                    if b >= t {
+                        out.push((now_s + (a - t) / 1000.0, now_s + (b - t) / 1000.0));
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Critically damped easing of every control toward its target.
@@ -547,7 +729,12 @@ impl Worker {
         };
         let mut current = previous.clone();
         let mut done: u64 = 0;
+        let mut speech: Option<Speech> = None;
+        let mut breathing: Option<Arc<BreathingRules>> = None;
+        let mut breath = LiveBreathing::new();
+        let mut phrases: Vec<(f64, f64)> = Vec::new();
         while !self.stop.load(Ordering::Acquire) {
+            let stopped = self.inputs.stopped.load(Ordering::Acquire);
             loop {
                 match self.commands.try_recv() {
                     Ok(SimCommand::Target(c)) => target = c,
@@ -555,9 +742,35 @@ impl Worker {
                         target = c;
                         easing.jump(&c);
                     }
+                    Ok(SimCommand::Breathing(rules)) => breathing = rules,
+                    Ok(SimCommand::Speak(start)) if start.id > stopped => {
+                        speech = Some(Speech {
+                            id: start.id,
+                            clock: start.clock,
+                            lead_ms: start.lead_ms,
+                            parts: Vec::new(),
+                            ended: false,
+                        });
+                    }
+                    Ok(SimCommand::SpeechPart(id, part)) => {
+                        if let Some(sp) = speech.as_mut().filter(|sp| sp.id == id) {
+                            sp.parts.push(*part);
+                        }
+                    }
+                    Ok(SimCommand::SpeechEnd(id)) => {
+                        if let Some(sp) = speech.as_mut().filter(|sp| sp.id == id) {
+                            sp.ended = true;
+                        }
+                    }
+                    Ok(SimCommand::Speak(_)) => {}
                     Err(TryRecvError::Empty) => break,
                     Err(TryRecvError::Disconnected) => return,
                 }
+            }
+            if speech.as_ref().is_some_and(|sp| sp.id <= stopped) {
+                // Stopped: the face eases back from where the speech left it.
+                speech = None;
+                easing.jump(&current.face);
             }
             let elapsed = self.clock.now().saturating_sub(start);
             let due = (elapsed.as_nanos() / u128::from(dt_ns)) as u64;
@@ -579,8 +792,37 @@ impl Worker {
                 done = due - limit;
                 owed = limit;
             }
+            let user_activation = f64::from_bits(self.inputs.activation.load(Ordering::Acquire));
+            let mut position = None;
             for _ in 0..owed {
-                let controls = easing.step(&target, dt_s);
+                if speech.as_ref().is_some_and(|sp| sp.over(sp.time_ms())) {
+                    speech = None;
+                    easing.jump(&current.face);
+                }
+                let eased = easing.step(&target, dt_s);
+                let mut face = eased;
+                let mut activation = user_activation;
+                phrases.clear();
+                if let Some(sp) = &speech {
+                    let t = sp.time_ms();
+                    {
+                        if let Some((c, a)) = sp.sample(t, &eased, user_activation) {
+                            face = c;
+                            activation = a;
+                        }
+                        sp.phrases(t, at(done + 1).as_secs_f64(), &mut phrases);
+                        position = Some((sp.id, t));
+                    }
+                }
+                if speech.is_none() {
+                    position = None;
+                }
+                let mut controls = face;
+                let mut volume = 0.0;
+                if let Some(rules) = &breathing {
+                    volume = breath.update(rules, at(done + 1).as_secs_f64(), activation, &phrases);
+                    rules.apply(volume, activation, &mut controls);
+                }
                 let t0 = Instant::now();
                 self.stepper.step(&controls);
                 let took = t0.elapsed().as_secs_f64();
@@ -594,6 +836,8 @@ impl Worker {
                 current.nodes.clear();
                 current.nodes.extend_from_slice(self.stepper.skin_nodes());
                 current.controls = controls;
+                current.face = face;
+                current.breath = volume;
             }
             {
                 let mut back = self.out.back();
@@ -601,6 +845,7 @@ impl Worker {
                 back.current.clone_from(&current);
                 back.target = target;
                 back.stats = stats;
+                back.speaking = position;
             }
             self.out.publish();
             self.step.store(done, Ordering::Release);

@@ -1,10 +1,12 @@
 //! The app's window: the emotion panel on the left, the expert panel on the right, the face in
-//! the middle, a status line on top. [`App`] is the eframe application; its [`App::ui`] is the
+//! the middle, a status line on top, and under the face the speech panel (a text box, the
+//! voice, Speak and Stop). [`App`] is the eframe application; its [`App::ui`] is the
 //! whole window and runs in egui_kittest too (without a GPU the face area says so).
 
 use super::face_view::{view_mode, CameraControl, FaceCallback, FaceResources};
 use super::settings::Settings;
 use super::sim_thread::{Clock, FaceStepper, Published, SimCommand, SimConfig, SimThread};
+use super::speech::{default_audio, AudioOpener, Mood, SpeechJob, SpeechRequest, SpeechStatus};
 use crate::controls::FaceControls;
 use crate::emotion::bodily::{BlushFollower, BodilySigns};
 use crate::emotion::{Blend, EmotionModel, EmotionPoint};
@@ -12,6 +14,7 @@ use crate::face::HeadModel;
 use crate::render::{
     face_adapter, CameraPreset, FrameState, HeadMesh, Look, PreparedHead, RegionTint, View,
 };
+use crate::speech::voice::{VoiceProsody, DEFAULT_VOICE};
 use crate::ui::{EmotionPanel, ExpertPanel};
 use glam::Vec3;
 use std::path::PathBuf;
@@ -87,9 +90,33 @@ impl FrameTimer {
     }
 }
 
+/// The speech panel's state: what the user typed and chose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeechPanel {
+    /// The text box (plain text, or SSML / EmotionML / MaryXML when it starts with a tag).
+    pub text: String,
+    /// The voice's name (one of [`VoiceProsody::known`]).
+    pub voice: String,
+    /// A message about the last request (e.g. that there was nothing to say).
+    pub message: Option<String>,
+}
+
+impl Default for SpeechPanel {
+    fn default() -> Self {
+        Self {
+            text: "Hello! I can speak, and I can show how I feel.".into(),
+            voice: DEFAULT_VOICE.into(),
+            message: None,
+        }
+    }
+}
+
+/// Label of the speech text box (for screen readers and tests).
+pub const SPEECH_TEXT_LABEL: &str = "Text to speak";
+
 /// The desktop app.
 pub struct App {
-    model: EmotionModel,
+    model: Arc<EmotionModel>,
     /// The emotion the user chose.
     pub emotion: EmotionPanel,
     /// Overrides and debug views.
@@ -119,6 +146,12 @@ pub struct App {
     bodily: Option<BodilySigns>,
     blush: BlushFollower,
     blush_at: Option<Duration>,
+    /// The speech panel.
+    pub speech_panel: SpeechPanel,
+    speech: Option<SpeechJob>,
+    speech_ids: u64,
+    mood: Arc<Mutex<Mood>>,
+    audio: AudioOpener,
 }
 
 impl App {
@@ -132,8 +165,13 @@ impl App {
     ) -> App {
         let emotion = EmotionPanel::default();
         let blend = model.blend(&emotion.point, emotion.effective_rule());
+        let mood = Mood {
+            point: emotion.point,
+            blend: blend.controls,
+            rule: emotion.effective_rule(),
+        };
         App {
-            model,
+            model: Arc::new(model),
             emotion,
             expert: ExpertPanel::default(),
             blend,
@@ -160,6 +198,11 @@ impl App {
             blush_at: None,
             settings,
             _audio: None,
+            speech_panel: SpeechPanel::default(),
+            speech: None,
+            speech_ids: 0,
+            mood: Arc::new(Mutex::new(mood)),
+            audio: default_audio(),
         }
         .with_bodily_signs()
     }
@@ -234,8 +277,15 @@ impl App {
                 super::rest_stepper(&head)
             }
         };
-        let sim = SimThread::spawn(stepper, Arc::clone(&self.clock), self.sim_config)
+        let mut sim = SimThread::spawn(stepper, Arc::clone(&self.clock), self.sim_config)
             .map_err(|e| e.to_string())?;
+        // The face breathes by the rules of `emotions/bodily.toml`, as in recordings.
+        if let Some(signs) = &self.bodily {
+            sim.send(SimCommand::Breathing(Some(Arc::new(
+                signs.breathing.clone(),
+            ))));
+        }
+        sim.set_activation(self.emotion.point.activation);
         self.sim = Some(sim);
         self.head = Some(head);
         self.sent = None;
@@ -278,6 +328,146 @@ impl App {
     /// Keeps the audio output open for the app's lifetime.
     pub fn set_audio(&mut self, output: crate::audio::Output) {
         self._audio = Some(output);
+    }
+
+    /// How utterances are played: the default device (falling back to a silent output paced
+    /// by the wall clock), or e.g. [`super::speech::silent_audio`] in tests.
+    pub fn set_audio_opener(&mut self, audio: AudioOpener) {
+        self.audio = audio;
+    }
+
+    /// The utterance under way or last spoken.
+    pub fn speech(&self) -> Option<&SpeechJob> {
+        self.speech.as_ref()
+    }
+
+    /// Speaks the text box with the current emotion and voice (what the Speak button does).
+    pub fn speak(&mut self) {
+        self.stop_speaking();
+        self.speech_panel.message = None;
+        if self.speech_panel.text.trim().is_empty() {
+            self.speech_panel.message =
+                Some("There is nothing to say: type some text in the box first.".into());
+            return;
+        }
+        self.update_mood();
+        let Some(sim) = &self.sim else {
+            self.speech_panel.message =
+                Some("The face is not ready yet; try again in a moment.".into());
+            return;
+        };
+        self.speech_ids += 1;
+        let request = SpeechRequest {
+            id: self.speech_ids,
+            text: self.speech_panel.text.clone(),
+            voice: self.speech_panel.voice.clone(),
+            seed: self.speech_ids,
+        };
+        match SpeechJob::start(
+            request,
+            Arc::clone(&self.mood),
+            Arc::clone(&self.model),
+            sim.speech_sender(),
+            Arc::clone(&self.audio),
+        ) {
+            Ok(job) => self.speech = Some(job),
+            Err(e) => self.speech_panel.message = Some(e),
+        }
+    }
+
+    /// Stops the utterance under way (what the Stop button does).
+    pub fn stop_speaking(&mut self) {
+        if let Some(job) = &self.speech {
+            job.stop();
+            if let Some(sim) = &self.sim {
+                sim.stop_speech(job.id());
+            }
+        }
+    }
+
+    /// Whether an utterance is being synthesized or played (the face may still be finishing
+    /// its last sentence's tail after this turns false).
+    pub fn is_speaking(&self) -> bool {
+        self.speech.as_ref().is_some_and(|j| j.is_active())
+    }
+
+    /// Shares the emotion in force with the speech worker and the breathing.
+    fn update_mood(&mut self) {
+        let mood = Mood {
+            point: self.emotion.point,
+            blend: self.blend.controls,
+            rule: self.emotion.effective_rule(),
+        };
+        if let Ok(mut m) = self.mood.lock() {
+            *m = mood;
+        }
+        if let Some(sim) = &self.sim {
+            sim.set_activation(mood.point.activation);
+        }
+    }
+
+    /// The speech panel: voice, Speak, Stop, what is happening, and the text box.
+    fn speech_ui(&mut self, ui: &mut egui::Ui) {
+        let status = self.speech.as_ref().map(|j| (j.status(), j.notes()));
+        ui.horizontal(|ui| {
+            ui.label("Voice");
+            egui::ComboBox::from_id_salt("voice")
+                .selected_text(self.speech_panel.voice.clone())
+                .show_ui(ui, |ui| {
+                    for name in VoiceProsody::known() {
+                        ui.selectable_value(&mut self.speech_panel.voice, name.to_string(), name);
+                    }
+                })
+                .response
+                .on_hover_text(
+                    "kal and ked are diphone voices (Debian's festvox-kallpc16k, festvox-kdlpc16k);                      without them the formant voice speaks",
+                );
+            let speaking = self.is_speaking();
+            if ui
+                .add_enabled(!speaking, egui::Button::new("Speak"))
+                .on_hover_text("speak the text with the emotion chosen on the disc")
+                .clicked()
+            {
+                self.speak();
+            }
+            if ui
+                .add_enabled(speaking, egui::Button::new("Stop"))
+                .clicked()
+            {
+                self.stop_speaking();
+            }
+            match &status {
+                Some((SpeechStatus::Synthesizing, _)) => {
+                    ui.spinner();
+                    ui.label("synthesizing…");
+                }
+                Some((SpeechStatus::Speaking { sentence }, _)) => {
+                    ui.label(format!("speaking (sentence {sentence})"));
+                }
+                Some((SpeechStatus::Stopped, _)) => {
+                    ui.label("stopped");
+                }
+                Some((SpeechStatus::Failed(e), _)) => {
+                    ui.colored_label(ui.visuals().error_fg_color, e);
+                }
+                Some((SpeechStatus::Finished, _)) | None => {}
+            }
+            if let Some(m) = &self.speech_panel.message {
+                ui.colored_label(ui.visuals().warn_fg_color, m);
+            }
+        });
+        if let Some((_, notes)) = &status {
+            for n in notes {
+                ui.small(n);
+            }
+        }
+        ui.add(
+            egui::TextEdit::multiline(&mut self.speech_panel.text)
+                .desired_rows(3)
+                .desired_width(f32::INFINITY)
+                .hint_text("Type what the face should say. SSML or EmotionML: start with the tag."),
+        )
+        .labelled_by(ui.label(SPEECH_TEXT_LABEL).id);
     }
 
     /// Names the graphics adapter in the status line.
@@ -414,11 +604,13 @@ impl App {
                 }
             });
         self.refresh_target(false);
+        self.update_mood();
+        egui::Panel::bottom("speech").show(ui, |ui| self.speech_ui(ui));
         let moving = egui::CentralPanel::no_frame()
             .show(ui, |ui| self.face_ui(ui))
             .inner;
         self.screenshot_step(ui.ctx(), moving);
-        if moving || busy {
+        if moving || busy || self.is_speaking() {
             ui.ctx().request_repaint();
         } else {
             ui.ctx().request_repaint_after(Duration::from_millis(250));
@@ -500,7 +692,7 @@ impl App {
         }
         let moving = {
             let p = &self.shown;
-            let target_gap = p.current.controls.max_abs_diff(&p.target);
+            let target_gap = p.current.face.max_abs_diff(&p.target);
             let step_gap = p.previous.controls.max_abs_diff(&p.current.controls);
             let skin_gap = p
                 .previous

@@ -136,7 +136,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => EmotionPoint::NEUTRAL,
     };
     let prosody = VoiceProsody::builtin(&args.voice)?;
-    let docs: Vec<_> = talking_head::speech::frontend::sentence_documents(&text, format, &emotion, &prosody)?
+    let docs: Vec<_> =
+        talking_head::speech::frontend::sentence_documents(&text, format, &emotion, &prosody)?
             .collect();
     for d in &docs {
         for w in &d.warnings {

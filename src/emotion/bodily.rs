@@ -476,6 +476,106 @@ impl BreathPlan {
     }
 }
 
+/// Breathing as it happens, for a face whose speech and emotion are not known in advance (the
+/// app): the same rules as [`BreathPlan`], decided step by step. Out of speech it breathes
+/// periodically at the activation's rate; it never breathes in during a phrase (speech
+/// stretches closer than `min_pause_s` count as one), breathes out through it, and takes a
+/// quick in-breath (at most `speech_inhale_s`) that ends as speech starts or resumes after a
+/// pause. The volume moves along raised-cosine strokes, so it never jumps, even when speech
+/// arrives in the middle of a breath.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LiveBreathing {
+    t0: f64,
+    t1: f64,
+    v0: f64,
+    v1: f64,
+}
+
+impl LiveBreathing {
+    /// Lungs empty, a new breath due at once.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn volume_at(&self, t: f64) -> f64 {
+        if t >= self.t1 || self.t1 <= self.t0 {
+            return self.v1;
+        }
+        let x = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0);
+        let w = 0.5 - 0.5 * (std::f64::consts::PI * x).cos();
+        self.v0 + (self.v1 - self.v0) * w
+    }
+
+    fn stroke(&mut self, t: f64, to: f64, until: f64) {
+        self.v0 = self.volume_at(t);
+        self.t0 = t;
+        self.v1 = to;
+        self.t1 = until.max(t);
+    }
+
+    /// Whether the lungs are filling at `t`.
+    pub fn inhaling(&self, t: f64) -> bool {
+        self.v1 > self.v0 && t < self.t1
+    }
+
+    /// Advances to `t_s` (seconds, never going back) at `activation`, with the stretches of
+    /// speech under way or ahead as `speech` (start, end, seconds on the same clock, sorted);
+    /// returns the lung volume, 0 empty to 1 full.
+    pub fn update(
+        &mut self,
+        rules: &BreathingRules,
+        t_s: f64,
+        activation: f64,
+        speech: &[(f64, f64)],
+    ) -> f32 {
+        if !t_s.is_finite() {
+            return self.v1.clamp(0.0, 1.0) as f32;
+        }
+        // The phrase under way (pauses too short to breathe in are part of it) and the next.
+        let mut phrase: Option<(f64, f64)> = None;
+        let mut next: Option<f64> = None;
+        for &(s, e) in speech {
+            if !(s.is_finite() && e.is_finite()) || e <= s || e < t_s {
+                continue;
+            }
+            match &mut phrase {
+                Some(p) if s - p.1 < rules.min_pause_s => p.1 = p.1.max(e),
+                Some(_) => {
+                    next = Some(s);
+                    break;
+                }
+                None if s <= t_s => phrase = Some((s, e)),
+                None => {
+                    next = Some(s);
+                    break;
+                }
+            }
+        }
+        let period = 60.0 / rules.rate_bpm(activation).max(1.0);
+        let inhale = period * rules.inhale_share;
+        if let Some((_, end)) = phrase {
+            // Speaking: breathe out until the phrase ends, never in.
+            let v = self.volume_at(t_s);
+            if self.inhaling(t_s) || (v > 1e-6 && (self.t1 - end).abs() > 1e-6) {
+                self.stroke(t_s, 0.0, end);
+            }
+        } else if let Some(start) = next.filter(|s| s - t_s <= rules.speech_inhale_s.min(inhale)) {
+            // Speech comes: the in-breath ends when it starts.
+            let heading_there = self.inhaling(t_s) && self.t1 <= start + 1e-9;
+            if !heading_there && start - t_s > 0.05 {
+                self.stroke(t_s, 1.0, start);
+            }
+        } else if t_s >= self.t1 {
+            if self.v1 >= 0.5 {
+                self.stroke(t_s, 0.0, t_s + period - inhale);
+            } else {
+                self.stroke(t_s, 1.0, t_s + inhale);
+            }
+        }
+        self.volume_at(t_s).clamp(0.0, 1.0) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -548,6 +648,60 @@ mod tests {
             let v = plan.volume(f64::from(t) * 0.01);
             assert!((0.0..=1.0).contains(&v));
         }
+    }
+
+    /// Breaths begun (volume turning from falling to rising) in `secs` of live breathing.
+    fn live_breaths(b: &BreathingRules, activation: f64, secs: f64) -> usize {
+        let mut live = LiveBreathing::new();
+        let mut last = 0.0f32;
+        let mut rising = false;
+        let mut count = 0;
+        let mut t = 0.0;
+        while t < secs {
+            let v = live.update(b, t, activation, &[]);
+            let up = v > last + 1e-6;
+            if up && !rising {
+                count += 1;
+            }
+            if (v - last).abs() > 1e-6 {
+                rising = up;
+            }
+            last = v;
+            t += 0.025;
+        }
+        count
+    }
+
+    #[test]
+    fn live_breathing_quickens_with_activation_and_waits_for_pauses() {
+        let (_, s) = signs();
+        let b = &s.breathing;
+        let calm = live_breaths(b, -80.0, 60.0);
+        let rest = live_breaths(b, 0.0, 60.0);
+        let excited = live_breaths(b, 80.0, 60.0);
+        assert!((8..=11).contains(&calm), "{calm} a minute when calm");
+        assert!((13..=15).contains(&rest), "{rest} a minute at rest");
+        assert!(excited >= 22, "{excited} a minute when excited");
+        // Speech 1-4 s and 4.6-8 s: in-breaths only before 1 s and in the pause.
+        let speech = [(1.0, 4.0), (4.6, 8.0)];
+        let mut live = LiveBreathing::new();
+        let mut last = 0.0f32;
+        let mut t = 0.0;
+        let mut rose_in_pause = false;
+        while t < 10.0 {
+            let v = live.update(b, t, 0.0, &speech);
+            assert!((v - last).abs() < 0.15, "no jump at {t}: {last} -> {v}");
+            let speaking = speech.iter().any(|&(s, e)| t > s + 0.03 && t < e);
+            if speaking {
+                assert!(v <= last + 1e-6, "no in-breath mid-phrase at {t}");
+            }
+            if t > 4.0 && t < 4.6 && v > last + 1e-3 {
+                rose_in_pause = true;
+            }
+            last = v;
+            t += 0.025;
+        }
+        assert!(rose_in_pause, "a breath in the pause");
     }
 
     #[test]

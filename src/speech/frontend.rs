@@ -322,7 +322,8 @@ mod tests {
         assert_eq!(docs.len(), 3);
         assert!(docs.iter().all(|d| d.sentences().count() == 1));
         // The same sentences as MaryXML come back one by one too.
-        let whole = process(text, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice()).expect("doc");
+        let whole =
+            process(text, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice()).expect("doc");
         let xml = crate::speech::maryxml::write(&whole);
         let read: Vec<Document> =
             sentence_documents(&xml, InputFormat::MaryXml, &EmotionPoint::NEUTRAL, &voice())

@@ -1,0 +1,389 @@
+//! Speaking in the app: the "tts" worker that turns the text box into speech and a face
+//! time-line, sentence by sentence, without ever blocking the UI.
+//!
+//! [`SpeechJob::start`] spawns the worker. It reads the input's form from its first tag
+//! ([`InputFormat::detect`]: SSML, EmotionML, MaryXML or plain text), opens the voice
+//! ([`open_voice`], which falls back to the formant voice when a diphone database is not
+//! installed) and the audio output, then for each sentence:
+//!
+//! 1. takes the emotion in force *now* ([`Mood`], shared with the UI): if it changed since the
+//!    last sentence, the input is read again with it and the sentences already spoken skipped,
+//!    so the voice changes from the next sentence on;
+//! 2. synthesizes the sentence and plans its animation ([`Animator`] over an [`Utterance`] of
+//!    that one sentence, idle emotion the emotion in force, the user's blending rule);
+//! 3. hands the animation to the simulation thread ([`SimCommand::SpeechPart`]) and the samples
+//!    to the audio queue; the first sentence is preceded by the animation's lead-in as silence
+//!    ([`SimCommand::Speak`] carries the audio clock and that lead), so the mouth anticipates
+//!    the first phone exactly as in `animate` and `record`.
+//!
+//! The next sentence is synthesized only when less than [`AHEAD_S`] of audio is left in the
+//! queue, so a new emotion reaches the voice at the next sentence, not several later.
+//! [`SpeechJob::stop`] cancels: the worker stops feeding the queue and closes the output, and
+//! the simulation thread drops the utterance at its next step.
+
+use super::sim_thread::{SimCommand, SpeechPart, SpeechStart};
+use crate::animation::{AnimationConfig, Animator, Utterance};
+use crate::audio::ring::StreamWriter;
+use crate::audio::{AudioError, Output, Pace};
+use crate::controls::FaceControls;
+use crate::emotion::{BlendRule, EmotionModel, EmotionPoint};
+use crate::speech::frontend::sentence_documents;
+use crate::speech::input::InputFormat;
+use crate::speech::synth::open::open_voice;
+use crate::speech::voice::VoiceProsody;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::SyncSender;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// The next sentence is synthesized when less than this much audio is queued, seconds.
+pub const AHEAD_S: f64 = 0.4;
+
+/// Seconds of audio the queue to the device holds.
+const QUEUE_S: usize = 4;
+
+/// Opens the audio output for one utterance: (sample rate, queue capacity in samples) → the
+/// output and the writer that feeds it.
+pub type AudioOpener =
+    Arc<dyn Fn(u32, usize) -> Result<(Output, StreamWriter), AudioError> + Send + Sync>;
+
+/// The default device; without one, a silent output that consumes the samples in real time,
+/// so the face is clocked by the wall clock (and waits, as with a device, if synthesis falls
+/// behind).
+pub fn default_audio() -> AudioOpener {
+    Arc::new(|rate, capacity| {
+        Output::open_default(rate, capacity)
+            .or_else(|_| Output::mock(rate, Pace::RealTime, capacity))
+    })
+}
+
+/// A silent output at real-time pace (tests, and machines without sound).
+pub fn silent_audio() -> AudioOpener {
+    Arc::new(|rate, capacity| Output::mock(rate, Pace::RealTime, capacity))
+}
+
+/// The emotion in force, as the UI last set it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mood {
+    /// The point on the disc.
+    pub point: EmotionPoint,
+    /// Its blended expression (no expert overrides).
+    pub blend: FaceControls,
+    /// The rule that blended it.
+    pub rule: BlendRule,
+}
+
+/// Where an utterance is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeechStatus {
+    /// Opening the voice, synthesizing the first sentence.
+    Synthesizing,
+    /// Playing sentence `sentence` (from 1); `more`: sentences may follow.
+    Speaking {
+        /// The sentence being synthesized or played last, from 1.
+        sentence: usize,
+    },
+    /// Everything was played.
+    Finished,
+    /// Stopped by the user.
+    Stopped,
+    /// It failed; the reason, for the user.
+    Failed(String),
+}
+
+/// What the worker tells the UI.
+#[derive(Debug, Clone)]
+struct Shared {
+    status: SpeechStatus,
+    notes: Vec<String>,
+}
+
+/// What an utterance needs.
+pub struct SpeechRequest {
+    /// Which utterance (increasing over the app's life).
+    pub id: u64,
+    /// The text box's text.
+    pub text: String,
+    /// The voice's name.
+    pub voice: String,
+    /// The seed of blinks and glances.
+    pub seed: u64,
+}
+
+/// A running (or finished) utterance, held by the UI.
+pub struct SpeechJob {
+    id: u64,
+    cancel: Arc<AtomicBool>,
+    shared: Arc<Mutex<Shared>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for SpeechJob {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpeechJob")
+            .field("id", &self.id)
+            .field("status", &self.status())
+            .finish()
+    }
+}
+
+impl SpeechJob {
+    /// Starts the "tts" worker for `request`. The simulation thread gets the utterance over
+    /// `sim`; `mood` is read before each sentence.
+    pub fn start(
+        request: SpeechRequest,
+        mood: Arc<Mutex<Mood>>,
+        model: Arc<EmotionModel>,
+        sim: SyncSender<SimCommand>,
+        audio: AudioOpener,
+    ) -> Result<SpeechJob, String> {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let shared = Arc::new(Mutex::new(Shared {
+            status: SpeechStatus::Synthesizing,
+            notes: Vec::new(),
+        }));
+        let id = request.id;
+        let worker = Worker {
+            request,
+            mood,
+            model,
+            sim,
+            audio,
+            cancel: Arc::clone(&cancel),
+            shared: Arc::clone(&shared),
+        };
+        let thread = std::thread::Builder::new()
+            .name("tts".into())
+            .spawn(move || worker.run())
+            .map_err(|e| format!("cannot start the speech thread: {e}"))?;
+        Ok(SpeechJob {
+            id,
+            cancel,
+            shared,
+            thread: Some(thread),
+        })
+    }
+
+    /// The utterance's id.
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// Where it is.
+    pub fn status(&self) -> SpeechStatus {
+        self.shared
+            .lock()
+            .map(|s| s.status.clone())
+            .unwrap_or_else(|_| SpeechStatus::Failed("the speech thread failed".into()))
+    }
+
+    /// Notes for the user (voice fallback, front-end warnings).
+    pub fn notes(&self) -> Vec<String> {
+        self.shared
+            .lock()
+            .map(|s| s.notes.clone())
+            .unwrap_or_default()
+    }
+
+    /// Whether it is still synthesizing or playing.
+    pub fn is_active(&self) -> bool {
+        matches!(
+            self.status(),
+            SpeechStatus::Synthesizing | SpeechStatus::Speaking { .. }
+        )
+    }
+
+    /// Asks the worker to stop (it does within a few milliseconds; never waits here).
+    pub fn stop(&self) {
+        self.cancel.store(true, Ordering::Release);
+    }
+}
+
+impl Drop for SpeechJob {
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Release);
+        // The worker notices the cancel within a few milliseconds; it is not joined here, so
+        // the UI never waits for it.
+        drop(self.thread.take());
+    }
+}
+
+struct Worker {
+    request: SpeechRequest,
+    mood: Arc<Mutex<Mood>>,
+    model: Arc<EmotionModel>,
+    sim: SyncSender<SimCommand>,
+    audio: AudioOpener,
+    cancel: Arc<AtomicBool>,
+    shared: Arc<Mutex<Shared>>,
+}
+
+impl Worker {
+    fn set(&self, status: SpeechStatus) {
+        if let Ok(mut s) = self.shared.lock() {
+            // A stop is final.
+            if s.status != SpeechStatus::Stopped {
+                s.status = status;
+            }
+        }
+    }
+
+    fn note(&self, note: String) {
+        if let Ok(mut s) = self.shared.lock() {
+            if !s.notes.contains(&note) {
+                s.notes.push(note);
+            }
+        }
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Acquire)
+    }
+
+    fn mood(&self) -> Mood {
+        self.mood.lock().map(|m| *m).unwrap_or(Mood {
+            point: EmotionPoint::NEUTRAL,
+            blend: FaceControls::neutral(),
+            rule: BlendRule::Continuous,
+        })
+    }
+
+    fn run(self) {
+        let outcome = self.speak();
+        let status = match outcome {
+            Ok(()) if self.cancelled() => SpeechStatus::Stopped,
+            Ok(()) => SpeechStatus::Finished,
+            Err(_) if self.cancelled() => SpeechStatus::Stopped,
+            Err(e) => SpeechStatus::Failed(e),
+        };
+        if status == SpeechStatus::Stopped {
+            if let Ok(mut s) = self.shared.lock() {
+                s.status = SpeechStatus::Stopped;
+            }
+        } else {
+            self.set(status);
+        }
+    }
+
+    fn speak(&self) -> Result<(), String> {
+        let text = self.request.text.as_str();
+        if text.trim().is_empty() {
+            return Err("there is nothing to say: type some text first".into());
+        }
+        let format = InputFormat::detect(text);
+        let opened = open_voice(&self.request.voice).map_err(|e| e.to_string())?;
+        if let Some(n) = &opened.note {
+            self.note(n.clone());
+        }
+        for w in &opened.warnings {
+            self.note(format!("voice {}: {w}", opened.name()));
+        }
+        let prosody = VoiceProsody::builtin(opened.name()).map_err(|e| e.to_string())?;
+        let voice = opened.voice;
+        let rate = voice.sample_rate();
+        let ms_per_sample = 1000.0 / f64::from(rate);
+
+        let mut mood = self.mood();
+        let mut docs =
+            sentence_documents(text, format, &mood.point, &prosody).map_err(|e| e.to_string())?;
+        let mut output: Option<(Output, StreamWriter)> = None;
+        let mut spoken = 0usize;
+        let mut start_samples = 0usize;
+        loop {
+            if self.cancelled() {
+                return Ok(());
+            }
+            // Before the next sentence: wait until the queue runs low, so it takes the
+            // emotion in force when it is about to be heard.
+            if let Some((_, w)) = &output {
+                let low = (AHEAD_S * f64::from(rate)) as usize;
+                while w.pending() > low && !self.cancelled() {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+            }
+            let now = self.mood();
+            if now != mood && format != InputFormat::MaryXml {
+                mood = now;
+                docs = sentence_documents(text, format, &mood.point, &prosody)
+                    .map_err(|e| e.to_string())?;
+                for _ in 0..spoken {
+                    docs.next();
+                }
+            }
+            let Some(doc) = docs.next() else {
+                break;
+            };
+            for w in &doc.warnings {
+                self.note(w.clone());
+            }
+            let pcm = voice
+                .synthesize(&doc.segments())
+                .map_err(|e| e.to_string())?;
+            let utterance = Utterance::new(std::slice::from_ref(&doc), rate);
+            if utterance.segments.is_empty() {
+                continue;
+            }
+            let mut samples = pcm.samples;
+            samples.resize(utterance.samples, 0.0);
+            let idle = if format == InputFormat::MaryXml {
+                EmotionPoint::NEUTRAL
+            } else {
+                mood.point
+            };
+            let config = AnimationConfig {
+                idle,
+                seed: self.request.seed.wrapping_add(spoken as u64 * 7919),
+                rule: mood.rule,
+                ..AnimationConfig::default()
+            };
+            let animator = Arc::new(
+                Animator::new(&utterance, &config, &self.model).map_err(|e| e.to_string())?,
+            );
+            if output.is_none() {
+                let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
+                    .map_err(|e| format!("cannot play the speech: {e}"))?;
+                let lead_ms = -animator.start_ms().min(0.0);
+                let start = SpeechStart {
+                    id: self.request.id,
+                    clock: Arc::new(o.clock()),
+                    lead_ms,
+                };
+                self.send(SimCommand::Speak(start))?;
+                let lead = vec![0.0f32; (lead_ms / ms_per_sample).round() as usize];
+                w.push_all(&lead, &self.cancel);
+                output = Some((o, w));
+            }
+            let part = SpeechPart {
+                start_ms: start_samples as f64 * ms_per_sample,
+                animator,
+                base: mood.blend,
+                base_activation: mood.point.activation,
+            };
+            self.send(SimCommand::SpeechPart(self.request.id, Box::new(part)))?;
+            spoken += 1;
+            start_samples += samples.len();
+            self.set(SpeechStatus::Speaking { sentence: spoken });
+            if let Some((_, w)) = &mut output {
+                w.push_all(&samples, &self.cancel);
+            }
+        }
+        let Some((o, w)) = output else {
+            return Err("there is nothing to say: the text has no words".into());
+        };
+        self.send(SimCommand::SpeechEnd(self.request.id))?;
+        // Dropping the writer ends the stream; wait for it to play out (or a stop).
+        drop(w);
+        while !o.is_done() && !self.cancelled() {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        // The face's tail after the audio is the simulation thread's business.
+        drop(o);
+        Ok(())
+    }
+
+    fn send(&self, c: SimCommand) -> Result<(), String> {
+        self.sim
+            .send(c)
+            .map_err(|_| "the face simulation has stopped".to_string())
+    }
+}
