@@ -6,6 +6,7 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
+use talking_head::app::record::RecordStatus;
 use talking_head::app::sim_thread::{Clock, MockClock, Published};
 use talking_head::app::speech::{silent_audio, SpeechStatus};
 use talking_head::app::{face_stepper, App, Settings};
@@ -290,6 +291,10 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
             smile = smile.max(p.current.face[Control::ZygomaticusMajorL]);
         }
     }
+    eprintln!(
+        "spoke {} steps; jaw max {jaw_max:.2}; lip gap {gap_min:.1}-{gap_max:.1} mm; skin moved {moved:.1} mm; smile {smile:.2}",
+        spoken_at.len()
+    );
     assert!(
         spoken_at.len() > 20,
         "the face spoke for {} steps",
@@ -424,4 +429,118 @@ fn the_live_face_breathes_faster_when_excited() {
         excited > calm + 2,
         "{excited} breaths excited vs {calm} calm in 20 s"
     );
+}
+
+/// A fresh, empty folder for recordings.
+fn record_folder(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("talking-head-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    dir
+}
+
+fn small_recordings(h: &mut Harness<'static, App>, folder: &std::path::Path) {
+    let app = h.state_mut();
+    app.record_folder = folder.to_path_buf();
+    app.record_settings.width = 96;
+    app.record_settings.height = 64;
+    app.record_settings.fps = 10;
+    app.record_settings.settle_s = 0.2;
+    app.record_settings.tail_ms = 100.0;
+    app.speech_panel.voice = "formant".into();
+}
+
+fn wait_for_recording(
+    h: &mut Harness<'static, App>,
+    want: fn(&RecordStatus) -> bool,
+) -> RecordStatus {
+    let until = std::time::Instant::now() + Duration::from_secs(600);
+    loop {
+        h.step();
+        let status = h.state().recording().expect("a recording").status();
+        if want(&status) || std::time::Instant::now() > until {
+            return status;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn the_record_button_writes_a_video_of_the_text_with_progress() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    let folder = record_folder("app-record");
+    small_recordings(&mut h, &folder);
+    type_speech(&mut h, "Hello there.");
+    h.get_by_label("Record").click();
+    h.step();
+    let mut progress_seen = Vec::new();
+    let status = loop {
+        let status = wait_for_recording(&mut h, |_| true);
+        if let RecordStatus::Rendering = status {
+            progress_seen.push(h.state().recording().expect("job").progress());
+        }
+        if !matches!(status, RecordStatus::Planning | RecordStatus::Rendering) {
+            break status;
+        }
+    };
+    let RecordStatus::Done { path, note } = status else {
+        panic!("the recording failed: {status:?}");
+    };
+    eprintln!(
+        "recorded {} ({note:?}); progress seen {progress_seen:?}",
+        path.display()
+    );
+    assert!(path.starts_with(&folder), "{}", path.display());
+    let name = path.file_name().and_then(|n| n.to_str()).expect("a name");
+    assert!(name.starts_with("talking-head-20"), "named by date: {name}");
+    // The path is shown in the window.
+    h.get_by_label(format!("saved {}", path.display()).as_str());
+    let (done, total) = h.state().recording().expect("job").progress();
+    assert!(total > 5 && done == total, "{done}/{total} frames");
+    if path.extension().is_some_and(|e| e == "mp4") {
+        let len = std::fs::metadata(&path).expect("the video").len();
+        assert!(len > 1000, "{len} bytes");
+    } else {
+        // Without ffmpeg: PNG frames and the WAV.
+        let pngs = std::fs::read_dir(&path)
+            .expect("the folder")
+            .filter_map(Result::ok)
+            .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+            .count() as u64;
+        assert_eq!(pngs, total);
+        assert!(path.join("audio.wav").is_file());
+    }
+    let _ = std::fs::remove_dir_all(&folder);
+}
+
+#[test]
+fn a_recording_can_be_cancelled_and_leaves_nothing_behind() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    let folder = record_folder("app-record-cancel");
+    small_recordings(&mut h, &folder);
+    type_speech(
+        &mut h,
+        "This is a much longer text, so that there is time to cancel it while it renders.",
+    );
+    h.get_by_label("Record").click();
+    h.step();
+    let status = wait_for_recording(&mut h, |s| !matches!(s, RecordStatus::Planning));
+    assert_eq!(status, RecordStatus::Rendering);
+    h.get_by_label("Cancel").click();
+    h.step();
+    let status = wait_for_recording(&mut h, |s| !matches!(s, RecordStatus::Rendering));
+    assert_eq!(status, RecordStatus::Cancelled);
+    let out = h.state().recording().expect("job").out().to_path_buf();
+    assert!(!out.exists(), "no output: {}", out.display());
+    let left: Vec<_> = std::fs::read_dir(&folder)
+        .expect("folder")
+        .filter_map(Result::ok)
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "nothing left behind: {left:?}");
+    let _ = std::fs::remove_dir_all(&folder);
 }

@@ -22,6 +22,7 @@
 
 pub mod face_view;
 pub mod headless;
+pub mod record;
 pub mod settings;
 pub mod sim_thread;
 pub mod speech;

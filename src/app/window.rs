@@ -4,6 +4,7 @@
 //! whole window and runs in egui_kittest too (without a GPU the face area says so).
 
 use super::face_view::{view_mode, CameraControl, FaceCallback, FaceResources};
+use super::record::{default_output_folder, next_output, RecordJob, RecordRequest, RecordStatus};
 use super::settings::Settings;
 use super::sim_thread::{Clock, FaceStepper, Published, SimCommand, SimConfig, SimThread};
 use super::speech::{default_audio, AudioOpener, Mood, SpeechJob, SpeechRequest, SpeechStatus};
@@ -11,6 +12,7 @@ use crate::controls::FaceControls;
 use crate::emotion::bodily::{BlushFollower, BodilySigns};
 use crate::emotion::{Blend, EmotionModel, EmotionPoint};
 use crate::face::HeadModel;
+use crate::record::pipeline::RecordSettings;
 use crate::render::{
     face_adapter, CameraPreset, FrameState, HeadMesh, Look, PreparedHead, RegionTint, View,
 };
@@ -152,6 +154,12 @@ pub struct App {
     speech_ids: u64,
     mood: Arc<Mutex<Mood>>,
     audio: AudioOpener,
+    /// How the Record button records (size, frame rate, camera; the voice is the panel's).
+    pub record_settings: RecordSettings,
+    /// Where recordings go.
+    pub record_folder: PathBuf,
+    record: Option<RecordJob>,
+    record_message: Option<String>,
 }
 
 impl App {
@@ -203,6 +211,10 @@ impl App {
             speech_ids: 0,
             mood: Arc::new(Mutex::new(mood)),
             audio: default_audio(),
+            record_settings: RecordSettings::default(),
+            record_folder: default_output_folder(),
+            record: None,
+            record_message: None,
         }
         .with_bodily_signs()
     }
@@ -385,6 +397,102 @@ impl App {
         }
     }
 
+    /// The recording under way or last made.
+    pub fn recording(&self) -> Option<&RecordJob> {
+        self.record.as_ref()
+    }
+
+    /// Records the text box's text with the current emotion and voice into a new file in
+    /// [`App::record_folder`] (what the Record button does).
+    pub fn record(&mut self) {
+        self.record_message = None;
+        if self.record.as_ref().is_some_and(|r| r.is_active()) {
+            return;
+        }
+        if self.speech_panel.text.trim().is_empty() {
+            self.record_message =
+                Some("There is nothing to record: type some text in the box first.".into());
+            return;
+        }
+        let Some(head) = self.head.clone() else {
+            self.record_message = Some("The face is not ready yet; try again in a moment.".into());
+            return;
+        };
+        let request = RecordRequest {
+            text: self.speech_panel.text.clone(),
+            emotion: self.emotion.point,
+            voice: self.speech_panel.voice.clone(),
+            out: next_output(&self.record_folder),
+            settings: self.record_settings.clone(),
+        };
+        match RecordJob::start(request, Arc::clone(&self.model), head) {
+            Ok(job) => self.record = Some(job),
+            Err(e) => self.record_message = Some(e),
+        }
+    }
+
+    /// Cancels the recording under way.
+    pub fn cancel_recording(&mut self) {
+        if let Some(r) = &self.record {
+            r.cancel();
+        }
+    }
+
+    /// The Record button, its progress and its outcome.
+    fn record_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let active = self.record.as_ref().is_some_and(|r| r.is_active());
+            if ui
+                .add_enabled(!active && self.head.is_some(), egui::Button::new("Record"))
+                .on_hover_text(format!(
+                    "record the text with this emotion and voice into a video in {} ({}x{}, {} fps)",
+                    self.record_folder.display(),
+                    self.record_settings.width,
+                    self.record_settings.height,
+                    self.record_settings.fps
+                ))
+                .clicked()
+            {
+                self.record();
+            }
+            if let Some(job) = &self.record {
+                match job.status() {
+                    RecordStatus::Planning => {
+                        ui.spinner();
+                        ui.label("recording: synthesizing and planning…");
+                    }
+                    RecordStatus::Rendering => {
+                        let (done, total) = job.progress();
+                        let share = done as f32 / total.max(1) as f32;
+                        ui.add(
+                            egui::ProgressBar::new(share)
+                                .desired_width(200.0)
+                                .text(format!("{done}/{total} frames")),
+                        );
+                    }
+                    RecordStatus::Done { path, note } => {
+                        ui.label(format!("saved {}", path.display()));
+                        if let Some(n) = note {
+                            ui.small(n);
+                        }
+                    }
+                    RecordStatus::Cancelled => {
+                        ui.label("recording cancelled; nothing was written");
+                    }
+                    RecordStatus::Failed(e) => {
+                        ui.colored_label(ui.visuals().error_fg_color, format!("recording: {e}"));
+                    }
+                }
+                if active && ui.button("Cancel").clicked() {
+                    job.cancel();
+                }
+            }
+            if let Some(m) = &self.record_message {
+                ui.colored_label(ui.visuals().warn_fg_color, m);
+            }
+        });
+    }
+
     /// Whether an utterance is being synthesized or played (the face may still be finishing
     /// its last sentence's tail after this turns false).
     pub fn is_speaking(&self) -> bool {
@@ -461,13 +569,15 @@ impl App {
                 ui.small(n);
             }
         }
+        let label = ui.label(SPEECH_TEXT_LABEL);
         ui.add(
             egui::TextEdit::multiline(&mut self.speech_panel.text)
                 .desired_rows(3)
                 .desired_width(f32::INFINITY)
                 .hint_text("Type what the face should say. SSML or EmotionML: start with the tag."),
         )
-        .labelled_by(ui.label(SPEECH_TEXT_LABEL).id);
+        .labelled_by(label.id);
+        self.record_ui(ui);
     }
 
     /// Names the graphics adapter in the status line.
@@ -610,7 +720,8 @@ impl App {
             .show(ui, |ui| self.face_ui(ui))
             .inner;
         self.screenshot_step(ui.ctx(), moving);
-        if moving || busy || self.is_speaking() {
+        let recording = self.record.as_ref().is_some_and(|r| r.is_active());
+        if moving || busy || self.is_speaking() || recording {
             ui.ctx().request_repaint();
         } else {
             ui.ctx().request_repaint_after(Duration::from_millis(250));

@@ -4,9 +4,11 @@
 //! error is not a terminal (a log file, CI) a plain line is printed at every tenth of the work.
 
 use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// Reports rendering progress on standard error.
+/// Reports rendering progress on standard error (and to an observer, if any).
 pub struct Progress {
     total: u64,
     started: Instant,
@@ -14,6 +16,7 @@ pub struct Progress {
     last_tenth: u64,
     terminal: bool,
     quiet: bool,
+    observer: Option<Arc<AtomicU64>>,
 }
 
 impl Progress {
@@ -26,6 +29,16 @@ impl Progress {
             last_tenth: 0,
             terminal: std::io::stderr().is_terminal(),
             quiet,
+            observer: None,
+        }
+    }
+
+    /// Progress over `total` frames that prints nothing and stores the frames done in `done`
+    /// (the app's progress bar reads it from another thread).
+    pub fn observed(total: u64, done: Arc<AtomicU64>) -> Self {
+        Self {
+            observer: Some(done),
+            ..Self::new(total, true)
         }
     }
 
@@ -51,6 +64,9 @@ impl Progress {
 
     /// Reports that `done` frames are finished.
     pub fn update(&mut self, done: u64) {
+        if let Some(o) = &self.observer {
+            o.store(done, Ordering::Release);
+        }
         if self.quiet {
             return;
         }
