@@ -78,7 +78,7 @@ pub struct Mood {
 pub enum SpeechStatus {
     /// Opening the voice, synthesizing the first sentence.
     Synthesizing,
-    /// Playing sentence `sentence` (from 1); `more`: sentences may follow.
+    /// Playing: the last sentence handed to the audio is `sentence`.
     Speaking {
         /// The sentence being synthesized or played last, from 1.
         sentence: usize,
@@ -288,6 +288,7 @@ impl Worker {
             sentence_documents(text, format, &mood.point, &prosody).map_err(|e| e.to_string())?;
         let mut output: Option<(Output, StreamWriter)> = None;
         let mut spoken = 0usize;
+        let mut consumed = 0usize;
         let mut start_samples = 0usize;
         loop {
             if self.cancelled() {
@@ -306,13 +307,14 @@ impl Worker {
                 mood = now;
                 docs = sentence_documents(text, format, &mood.point, &prosody)
                     .map_err(|e| e.to_string())?;
-                for _ in 0..spoken {
+                for _ in 0..consumed {
                     docs.next();
                 }
             }
             let Some(doc) = docs.next() else {
                 break;
             };
+            consumed += 1;
             for w in &doc.warnings {
                 self.note(w.clone());
             }
@@ -325,13 +327,10 @@ impl Worker {
             }
             let mut samples = pcm.samples;
             samples.resize(utterance.samples, 0.0);
-            let idle = if format == InputFormat::MaryXml {
-                EmotionPoint::NEUTRAL
-            } else {
-                mood.point
-            };
+            // Before and after speech the face shows the emotion chosen on the disc (a MaryXML
+            // document's own emotions show while it is spoken).
             let config = AnimationConfig {
-                idle,
+                idle: mood.point,
                 seed: self.request.seed.wrapping_add(spoken as u64 * 7919),
                 rule: mood.rule,
                 ..AnimationConfig::default()
