@@ -260,7 +260,9 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
         (0.0f32, f32::MAX, 0.0f32, 0.0f32, 0.0f32);
     let mut spoken_at = Vec::new();
     let mut changed_emotion = false;
-    let until = std::time::Instant::now() + Duration::from_secs(30);
+    let mut ended = false;
+    let started = std::time::Instant::now();
+    let until = started + Duration::from_secs(30);
     while std::time::Instant::now() < until {
         std::thread::sleep(Duration::from_millis(15));
         run_steps(&mut h, &clock, 1);
@@ -273,6 +275,7 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
                 changed_emotion = true;
             }
         } else if !spoken_at.is_empty() {
+            ended = true;
             break;
         }
         jaw_max = jaw_max.max(p.current.controls[Control::JawOpen]);
@@ -292,8 +295,11 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
         }
     }
     eprintln!(
-        "spoke {} steps; jaw max {jaw_max:.2}; lip gap {gap_min:.1}-{gap_max:.1} mm; skin moved {moved:.1} mm; smile {smile:.2}",
-        spoken_at.len()
+        "spoke {} steps, t {:.0}..{:.0} ms in {:.1} s; jaw max {jaw_max:.2}; lip gap {gap_min:.1}-{gap_max:.1} mm; skin moved {moved:.1} mm; smile {smile:.2}",
+        spoken_at.len(),
+        spoken_at.first().copied().unwrap_or(0.0),
+        spoken_at.last().copied().unwrap_or(0.0),
+        (started.elapsed()).as_secs_f64()
     );
     assert!(
         spoken_at.len() > 20,
@@ -311,6 +317,10 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
     );
     assert!(moved > 3.0, "the skin moves: {moved:.1} mm");
     assert!(changed_emotion, "the utterance lasted past 1.2 s");
+    assert!(
+        ended,
+        "the face finished speaking (after the settling tail)"
+    );
     assert!(smile > 0.3, "joy reaches the face while speaking: {smile}");
     let end = wait_for_status(&mut h, |s| matches!(s, SpeechStatus::Finished));
     assert_eq!(end, SpeechStatus::Finished);
@@ -488,9 +498,14 @@ fn the_record_button_writes_a_video_of_the_text_with_progress() {
     let RecordStatus::Done { path, note } = status else {
         panic!("the recording failed: {status:?}");
     };
+    progress_seen.dedup();
     eprintln!(
         "recorded {} ({note:?}); progress seen {progress_seen:?}",
         path.display()
+    );
+    assert!(
+        !progress_seen.is_empty() && progress_seen.windows(2).all(|w| w[1].0 >= w[0].0),
+        "the bar moves forward: {progress_seen:?}"
     );
     assert!(path.starts_with(&folder), "{}", path.display());
     let name = path.file_name().and_then(|n| n.to_str()).expect("a name");

@@ -14,7 +14,9 @@
 //! 3. hands the animation to the simulation thread ([`SimCommand::SpeechPart`]) and the samples
 //!    to the audio queue; the first sentence is preceded by the animation's lead-in as silence
 //!    ([`SimCommand::Speak`] carries the audio clock and that lead), so the mouth anticipates
-//!    the first phone exactly as in `animate` and `record`.
+//!    the first phone exactly as in `animate` and `record`, and the last is followed by the
+//!    animation's settling tail as silence, so the clock (which counts only samples played)
+//!    runs on until the face has come to rest.
 //!
 //! The next sentence is synthesized only when less than [`AHEAD_S`] of audio is left in the
 //! queue, so a new emotion reaches the voice at the next sentence, not several later.
@@ -290,6 +292,7 @@ impl Worker {
         let mut spoken = 0usize;
         let mut consumed = 0usize;
         let mut start_samples = 0usize;
+        let mut tail_ms = 0.0f64;
         loop {
             if self.cancelled() {
                 return Ok(());
@@ -352,6 +355,7 @@ impl Worker {
                 w.push_all(&lead, &self.cancel);
                 output = Some((o, w));
             }
+            tail_ms = (animator.duration_ms() - animator.audio_ms()).max(0.0);
             let part = SpeechPart {
                 start_ms: start_samples as f64 * ms_per_sample,
                 animator,
@@ -366,16 +370,18 @@ impl Worker {
                 w.push_all(&samples, &self.cancel);
             }
         }
-        let Some((o, w)) = output else {
+        let Some((o, mut w)) = output else {
             return Err("there is nothing to say: the text has no words".into());
         };
         self.send(SimCommand::SpeechEnd(self.request.id))?;
+        // The face's settling tail plays over silence, so the clock runs on through it.
+        let tail = vec![0.0f32; (tail_ms / ms_per_sample).round() as usize];
+        w.push_all(&tail, &self.cancel);
         // Dropping the writer ends the stream; wait for it to play out (or a stop).
         drop(w);
         while !o.is_done() && !self.cancelled() {
             std::thread::sleep(Duration::from_millis(10));
         }
-        // The face's tail after the audio is the simulation thread's business.
         drop(o);
         Ok(())
     }
