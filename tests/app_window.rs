@@ -327,7 +327,7 @@ fn the_speak_button_starts_an_utterance_and_the_face_speaks_it() {
 }
 
 #[test]
-fn stop_ends_the_utterance_and_the_face_returns_to_rest() {
+fn a_new_emotion_reaches_the_next_sentence_and_stop_ends_the_utterance() {
     let clock = Arc::new(MockClock::new());
     let mut h = harness(clock.clone());
     let _ = h.run_ok();
@@ -352,6 +352,24 @@ fn stop_ends_the_utterance_and_the_face_returns_to_rest() {
         std::thread::sleep(Duration::from_millis(15));
         run_steps(&mut h, &clock, 1);
     }
+    // A new emotion while the first sentence plays: the next sentence is spoken with it.
+    let joy = h.state().model().lexicon.lookup("joy").expect("joy").point;
+    h.state_mut().emotion.point = joy;
+    let until = std::time::Instant::now() + Duration::from_secs(30);
+    while h.state().speech().expect("job").sentence_emotions().len() < 2 {
+        assert!(
+            std::time::Instant::now() < until,
+            "the second sentence never came"
+        );
+        std::thread::sleep(Duration::from_millis(15));
+        run_steps(&mut h, &clock, 1);
+    }
+    let planned = h.state().speech().expect("job").sentence_emotions();
+    assert_eq!(planned[0], talking_head::emotion::EmotionPoint::NEUTRAL);
+    assert_eq!(
+        planned[1], joy,
+        "the voice takes joy from the next sentence"
+    );
     h.get_by_label("Stop").click();
     h.step();
     let status = wait_for_status(&mut h, |s| matches!(s, SpeechStatus::Stopped));
@@ -364,9 +382,10 @@ fn stop_ends_the_utterance_and_the_face_returns_to_rest() {
     run_steps(&mut h, &clock, 40);
     let p = latest(&mut h);
     assert!(p.speaking.is_none());
+    let rest = h.state().target()[Control::JawOpen];
     assert!(
-        p.current.face[Control::JawOpen] < 0.02,
-        "the mouth rests again: {}",
+        (p.current.face[Control::JawOpen] - rest).abs() < 0.02,
+        "the mouth is back at the expression's {rest}: {}",
         p.current.face[Control::JawOpen]
     );
     assert!(!h.state().is_speaking());

@@ -98,6 +98,8 @@ pub enum SpeechStatus {
 struct Shared {
     status: SpeechStatus,
     notes: Vec<String>,
+    /// The emotion each sentence handed to the audio was synthesized with.
+    planned: Vec<EmotionPoint>,
 }
 
 /// What an utterance needs.
@@ -143,6 +145,7 @@ impl SpeechJob {
         let shared = Arc::new(Mutex::new(Shared {
             status: SpeechStatus::Synthesizing,
             notes: Vec::new(),
+            planned: Vec::new(),
         }));
         let id = request.id;
         let worker = Worker {
@@ -184,6 +187,14 @@ impl SpeechJob {
         self.shared
             .lock()
             .map(|s| s.notes.clone())
+            .unwrap_or_default()
+    }
+
+    /// The emotion each sentence so far was synthesized (and its face planned) with, in order.
+    pub fn sentence_emotions(&self) -> Vec<EmotionPoint> {
+        self.shared
+            .lock()
+            .map(|s| s.planned.clone())
             .unwrap_or_default()
     }
 
@@ -365,6 +376,9 @@ impl Worker {
             self.send(SimCommand::SpeechPart(self.request.id, Box::new(part)))?;
             spoken += 1;
             start_samples += samples.len();
+            if let Ok(mut s) = self.shared.lock() {
+                s.planned.push(mood.point);
+            }
             self.set(SpeechStatus::Speaking { sentence: spoken });
             if let Some((_, w)) = &mut output {
                 w.push_all(&samples, &self.cancel);
