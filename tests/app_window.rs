@@ -529,7 +529,8 @@ fn the_record_button_writes_a_video_of_the_text_with_progress() {
     assert!(path.starts_with(&folder), "{}", path.display());
     let name = path.file_name().and_then(|n| n.to_str()).expect("a name");
     assert!(name.starts_with("talking-head-20"), "named by date: {name}");
-    // The path is shown in the window.
+    // The path is shown in the window (from the next frame on).
+    h.step();
     h.get_by_label(format!("saved {}", path.display()).as_str());
     let (done, total) = h.state().recording().expect("job").progress();
     assert!(total > 5 && done == total, "{done}/{total} frames");
