@@ -53,6 +53,16 @@
 //! bit-identical results. Nodes farther than `active_margin_mm` along the skin from anything
 //! that moves them (the scalp, the back of the head) are left at rest.
 //!
+//! # Speed
+//!
+//! Almost all of a step is the springs' part of the Jacobi sweeps (about 50 000 spring ends
+//! per substep). Each node's springs are packed four at a time ([`setup`]'s spring quads) and
+//! evaluated as the lanes of one SIMD vector, without branches (the biphasic law is a lane
+//! select); the predictions are kept padded to four floats so that the other ends are
+//! gathered with aligned loads. Everything else a node's solve reads this step sits in one
+//! record. Lanes are summed in a fixed order, so the results are the same on any target, SIMD
+//! or not, and on any number of threads.
+//!
 //! # Safety net
 //!
 //! A step that leaves any value non-finite or any node farther than

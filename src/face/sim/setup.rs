@@ -5,7 +5,7 @@
 use super::params::Physics;
 use crate::controls::Control;
 use crate::face::{Bone, FaceError, HeadModel, MuscleKind, Region};
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// One spring as seen from one of its ends.
 #[derive(Debug, Clone, Copy)]
@@ -18,6 +18,43 @@ pub(crate) struct Spring {
     pub inv_rest: f32,
     /// Stiffness at rest, N/m.
     pub k: f32,
+}
+
+/// Four springs of one node side by side (lanes of one SIMD register in the solver). A node's
+/// springs are packed into quads; the last quad is padded with springs of no stiffness to the
+/// node itself.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SpringQuad {
+    /// The other ends.
+    pub other: [u32; 4],
+    /// Rest lengths, metres.
+    pub rest: Vec4,
+    /// One over the rest lengths.
+    pub inv_rest: Vec4,
+    /// Stiffnesses at rest, N/m (0 in padding lanes).
+    pub k: Vec4,
+}
+
+impl SpringQuad {
+    /// Packs `springs` of node `node` into quads.
+    fn pack(node: u32, springs: &[Spring], out: &mut Vec<SpringQuad>) {
+        for chunk in springs.chunks(4) {
+            let (mut other, mut rest, mut inv_rest, mut k) =
+                ([node; 4], [1.0; 4], [1.0; 4], [0.0; 4]);
+            for (l, sp) in chunk.iter().enumerate() {
+                other[l] = sp.other;
+                rest[l] = sp.rest;
+                inv_rest[l] = sp.inv_rest;
+                k[l] = sp.k;
+            }
+            out.push(SpringQuad {
+                other,
+                rest: Vec4::from_array(rest),
+                inv_rest: Vec4::from_array(inv_rest),
+                k: Vec4::from_array(k),
+            });
+        }
+    }
 }
 
 /// What moves a node toward where the bones and lids put it.
@@ -188,10 +225,10 @@ pub(crate) struct Model {
     pub area: Vec<f32>,
     /// The nodes that move (the rest stay at rest), ascending.
     pub active: Vec<u32>,
-    /// Springs of each active node: `spring_start[k]..spring_start[k + 1]` (k the active index).
-    pub spring_start: Vec<u32>,
-    /// The springs.
-    pub springs: Vec<Spring>,
+    /// Spring quads of each active node: `quad_start[k]..quad_start[k + 1]` (k the active index).
+    pub quad_start: Vec<u32>,
+    /// The springs, four at a time.
+    pub quads: Vec<SpringQuad>,
     /// Triangles touching an active node.
     pub triangles: Vec<[u32; 3]>,
     /// Each node's column.
@@ -464,13 +501,13 @@ impl Model {
             let ar = tri_area.get(&[a.min(b), a.max(b)]).copied().unwrap_or(0.0);
             add(c, d, t.cross_n_per_m * ar / l2);
         }
-        let mut spring_start = Vec::with_capacity(active.len() + 1);
-        let mut springs = Vec::new();
-        for list in &per_node {
-            spring_start.push(springs.len() as u32);
-            springs.extend_from_slice(list);
+        let mut quad_start = Vec::with_capacity(active.len() + 1);
+        let mut quads = Vec::new();
+        for (list, &v) in per_node.iter().zip(&active) {
+            quad_start.push(quads.len() as u32);
+            SpringQuad::pack(v, list, &mut quads);
         }
-        spring_start.push(springs.len() as u32);
+        quad_start.push(quads.len() as u32);
         let triangles: Vec<[u32; 3]> = skin
             .triangles
             .iter()
@@ -538,10 +575,7 @@ impl Model {
             .enumerate()
             .map(|(k, &v)| {
                 let vi = v as usize;
-                let ks: f32 = springs[spring_start[k] as usize..spring_start[k + 1] as usize]
-                    .iter()
-                    .map(|s| s.k)
-                    .sum();
+                let ks: f32 = per_node[k].iter().map(|s| s.k).sum();
                 let c = column[vi];
                 ((ks + c.k_shear + c.k_normal) / mass[vi]).sqrt()
             })
@@ -566,8 +600,8 @@ impl Model {
             mass,
             area,
             active,
-            spring_start,
-            springs,
+            quad_start,
+            quads,
             triangles,
             column,
             muscles,

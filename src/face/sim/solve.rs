@@ -2,10 +2,10 @@
 //! position-based) Jacobi updates, then the contact constraints.
 
 use super::params::Physics;
-use super::setup::{Carrier, Model};
+use super::setup::{Carrier, Model, SpringQuad};
 use crate::controls::{Control, FaceControls};
 use crate::face::{HeadModel, MuscleKind};
-use glam::{Affine3A, Quat, Vec3};
+use glam::{Affine3A, Mat4, Quat, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 /// Buffers reused from step to step (sized once).
@@ -17,14 +17,12 @@ pub(crate) struct Scratch {
     pub v: Vec<Vec3>,
     /// Predicted, then new positions.
     pub y: Vec<Vec3>,
+    /// The predictions again, padded to four lanes for the springs' SIMD gathers.
+    pub y4: Vec<Vec4>,
     /// New positions of the active nodes (Jacobi output).
-    pub xn: Vec<Vec3>,
-    /// Per active node: the column's target (where the carrier puts the node).
-    pub col_target: Vec<Vec3>,
-    /// Per active node: the carrier's normal.
-    pub col_normal: Vec<Vec3>,
-    /// Per active node: the bone point beneath (carried).
-    pub bone_point: Vec<Vec3>,
+    pub xn: Vec<Vec3A>,
+    /// Per active node: what its Jacobi solve needs this step, side by side.
+    pub nodes: Vec<NodeStep>,
     /// Per node: sum of k·target of the muscle couplings (rest frame, before the carrier).
     pub muscle_sum: Vec<Vec3>,
     /// Per node: sum of the muscle coupling stiffnesses.
@@ -40,15 +38,39 @@ impl Scratch {
             x: vec![Vec3::ZERO; m.n],
             v: vec![Vec3::ZERO; m.n],
             y: vec![Vec3::ZERO; m.n],
-            xn: vec![Vec3::ZERO; a],
-            col_target: vec![Vec3::ZERO; a],
-            col_normal: vec![Vec3::ZERO; a],
-            bone_point: vec![Vec3::ZERO; a],
+            y4: vec![Vec4::ZERO; m.n],
+            xn: vec![Vec3A::ZERO; a],
+            nodes: vec![NodeStep::default(); a],
             muscle_sum: vec![Vec3::ZERO; m.n],
             muscle_k: vec![0.0; m.n],
             area: vec![0.0; m.n],
         }
     }
+}
+
+/// One active node's share of a step, packed so that its Jacobi solve reads one record.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct NodeStep {
+    /// The column's target (where the carrier puts the node, thickened for volume).
+    target: Vec3A,
+    /// The carrier's normal.
+    normal: Vec3A,
+    /// The bone point beneath (carried).
+    bone: Vec3A,
+    /// Sum of k·target of the muscle couplings.
+    muscle: Vec3A,
+    /// Sum of the muscle couplings' stiffnesses.
+    muscle_k: f32,
+    /// The node's mass.
+    mass: f32,
+    /// The column's stiffnesses against sliding and against thickness change.
+    k_shear: f32,
+    k_normal: f32,
+    /// The least height above the bone (minus infinity where the node is not over bone).
+    least: f32,
+    /// The node, and its spring quads `quads.0..quads.1`.
+    node: u32,
+    quads: (u32, u32),
 }
 
 /// The rigid motions a step's controls give.
@@ -212,17 +234,60 @@ fn muscle_targets(m: &Model, ph: &Physics, c: &FaceControls, carriers: &Carriers
     }
 }
 
-/// Biphasic stiffness factor at a strain.
+/// The biphasic stiffness law: factor 1 up to the strain threshold, rising smoothly to the
+/// stiffening factor at twice the threshold; the compression factor under compression.
+#[derive(Clone, Copy)]
+struct Biphasic {
+    threshold: f32,
+    inv_threshold: f32,
+    stiffening: f32,
+    compression: f32,
+}
+
+/// The springs' part of one node's Jacobi solve: the sum of k·(where each spring would put the
+/// node) and the sum of k, over the node's spring quads.
+///
+/// Each quad's four springs are the lanes of a `Vec4` (one SIMD register where the target has
+/// them); only the gathers of the other ends are scalar. There are no branches: the biphasic
+/// law and the coincident-ends case are lane selects. Every lane does the same IEEE operations
+/// in the same order, and the lanes are summed in a fixed order, so the result is the same
+/// with or without SIMD.
 #[inline]
-fn biphasic(strain: f32, threshold: f32, stiffening: f32, compression: f32) -> f32 {
-    if strain < 0.0 {
-        compression
-    } else if strain <= threshold {
-        1.0
-    } else {
-        let t = ((strain - threshold) / threshold).min(1.0);
-        1.0 + (stiffening - 1.0) * t * t * (3.0 - 2.0 * t)
+fn springs(quads: &[SpringQuad], y: &[Vec4], yi: Vec3A, bi: &Biphasic) -> (Vec3A, f32) {
+    let (px, py, pz) = (Vec4::splat(yi.x), Vec4::splat(yi.y), Vec4::splat(yi.z));
+    let one = Vec4::ONE;
+    let tiny = Vec4::splat(1e-18);
+    let threshold = Vec4::splat(bi.threshold);
+    let inv_threshold = Vec4::splat(bi.inv_threshold);
+    let rise = Vec4::splat(bi.stiffening - 1.0);
+    let compression = Vec4::splat(bi.compression);
+    let (mut nx, mut ny, mut nz, mut nd) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
+    for q in quads {
+        // `other` is a valid node index by construction (setup). Four aligned loads and a
+        // transpose give the lanes' x, y and z.
+        let [a, b, c, d] = q.other.map(|o| y[o as usize]);
+        let lanes = Mat4::from_cols(a, b, c, d).transpose();
+        let (ox, oy, oz) = (lanes.x_axis, lanes.y_axis, lanes.z_axis);
+        let (dx, dy, dz) = (px - ox, py - oy, pz - oz);
+        let len2 = dx * dx + dy * dy + dz * dz;
+        let len = len2.max(tiny).sqrt();
+        let strain = len * q.inv_rest - one;
+        let t = ((strain - threshold) * inv_threshold).clamp(Vec4::ZERO, one);
+        let stretched = one + rise * (t * t * (Vec4::splat(3.0) - t * 2.0));
+        let factor = Vec4::select(strain.cmplt(Vec4::ZERO), compression, stretched);
+        // Coincident ends give no direction: such a spring does nothing this iteration.
+        let kk = Vec4::select(len2.cmplt(tiny), Vec4::ZERO, q.k * factor);
+        let push = q.rest / len * kk;
+        nx += ox * kk + dx * push;
+        ny += oy * kk + dy * push;
+        nz += oz * kk + dz * push;
+        nd += kk;
     }
+    let sum = |v: Vec4| {
+        let [a, b, c, d] = v.to_array();
+        (a + b) + (c + d)
+    };
+    (Vec3A::new(sum(nx), sum(ny), sum(nz)), sum(nd))
 }
 
 /// Advances `s.x`, `s.v` by one step of `dt` with `substeps` substeps under controls `c`.
@@ -252,6 +317,7 @@ pub(crate) fn advance(
         }
     }
     let [vlo, vhi] = t.volume_range;
+    let min_thick = t.min_thickness;
     for (k, &v) in m.active.iter().enumerate() {
         let vi = v as usize;
         let col = &m.column[vi];
@@ -262,9 +328,23 @@ pub(crate) fn advance(
             1.0
         };
         let (p, n) = carriers.carry(m, vi, m.rest[vi], m.normal[vi]);
-        s.col_target[k] = p + n * (col.depth * (thick - 1.0));
-        s.col_normal[k] = n;
-        s.bone_point[k] = p - n * col.depth;
+        s.nodes[k] = NodeStep {
+            target: (p + n * (col.depth * (thick - 1.0))).into(),
+            normal: n.into(),
+            bone: (p - n * col.depth).into(),
+            muscle: s.muscle_sum[vi].into(),
+            muscle_k: s.muscle_k[vi],
+            mass: m.mass[vi],
+            k_shear: col.k_shear,
+            k_normal: col.k_normal,
+            least: if col.on_bone {
+                min_thick * col.depth
+            } else {
+                f32::NEG_INFINITY
+            },
+            node: v,
+            quads: (m.quad_start[k], m.quad_start[k + 1]),
+        };
     }
 
     let damp = 1.0 / (1.0 + ph.solver.damping_per_s * h);
@@ -274,49 +354,45 @@ pub(crate) fn advance(
         t.stretch_stiffening,
         t.compression_factor,
     );
-    let min_thick = t.min_thickness;
+    let bi = Biphasic {
+        threshold: thr,
+        inv_threshold: 1.0 / thr.max(1e-6),
+        stiffening: stiff,
+        compression: comp,
+    };
     let relax = ph.solver.jacobi_relaxation;
+    for (p, q) in s.y4.iter_mut().zip(&s.y) {
+        *p = q.extend(0.0);
+    }
     for _ in 0..substeps {
         for &v in &m.active {
             let vi = v as usize;
-            s.y[vi] = s.x[vi] + s.v[vi] * (h * damp);
+            let p = s.x[vi] + s.v[vi] * (h * damp);
+            s.y[vi] = p;
+            s.y4[vi] = p.extend(0.0);
         }
         {
-            let y = &s.y;
-            let (ct, cn, bp) = (&s.col_target, &s.col_normal, &s.bone_point);
-            let (ms, mk) = (&s.muscle_sum, &s.muscle_k);
-            let solve = |k: usize| -> Vec3 {
-                let vi = m.active[k] as usize;
-                let col = &m.column[vi];
-                let yi = y[vi];
-                let mi = m.mass[vi] * inv_h2;
-                let a = ct[k];
-                let n = cn[k];
+            let (y4, nodes) = (&s.y4, &s.nodes);
+            let solve = |k: usize| -> Vec3A {
+                let nd = &nodes[k];
+                let yi = Vec3A::from_vec4(y4[nd.node as usize]);
+                let mi = nd.mass * inv_h2;
+                let (a, n) = (nd.target, nd.normal);
                 let on_plane = yi - n * (yi - a).dot(n);
-                let mut num = yi * mi + a * col.k_shear + on_plane * col.k_normal + ms[vi];
-                let mut den = mi + col.k_shear + col.k_normal + mk[vi];
-                let (lo, hi) = (m.spring_start[k] as usize, m.spring_start[k + 1] as usize);
-                for sp in &m.springs[lo..hi] {
-                    let yj = y[sp.other as usize];
-                    let d = yi - yj;
-                    let len2 = d.length_squared();
-                    if len2 < 1e-18 {
-                        continue;
-                    }
-                    let len = len2.sqrt();
-                    let kk = sp.k * biphasic(len * sp.inv_rest - 1.0, thr, stiff, comp);
-                    num += (yj + d * (sp.rest / len)) * kk;
-                    den += kk;
-                }
+                let (sn, sd) = springs(
+                    &m.quads[nd.quads.0 as usize..nd.quads.1 as usize],
+                    y4,
+                    yi,
+                    &bi,
+                );
+                let num = yi * mi + a * nd.k_shear + on_plane * nd.k_normal + nd.muscle + sn;
+                let den = mi + nd.k_shear + nd.k_normal + nd.muscle_k + sd;
                 // Under-relaxed Jacobi: halfway from the prediction to the node's solve, so
                 // that no mode of the iteration flips sign (with momentum it would grow).
                 let mut xn = yi.lerp(num / den, relax);
-                if col.on_bone {
-                    let above = (xn - bp[k]).dot(n);
-                    let least = min_thick * col.depth;
-                    if above < least {
-                        xn += n * (least - above);
-                    }
+                let above = (xn - nd.bone).dot(n);
+                if above < nd.least {
+                    xn += n * (nd.least - above);
                 }
                 xn
             };
@@ -335,7 +411,7 @@ pub(crate) fn advance(
             }
         }
         for (k, &v) in m.active.iter().enumerate() {
-            s.y[v as usize] = s.xn[k];
+            s.y[v as usize] = s.xn[k].into();
         }
         contacts(m, &carriers, s);
         for &v in &m.active {
