@@ -348,7 +348,8 @@ pub(crate) fn advance(
     }
 
     let damp = 1.0 / (1.0 + ph.solver.damping_per_s * h);
-    let inv_h2 = 1.0 / (h * h);
+    let inv_h = 1.0 / h;
+    let inv_h2 = inv_h * inv_h;
     let (thr, stiff, comp) = (
         t.stretch_threshold,
         t.stretch_stiffening,
@@ -416,7 +417,7 @@ pub(crate) fn advance(
         contacts(m, &carriers, s);
         for &v in &m.active {
             let vi = v as usize;
-            s.v[vi] = (s.y[vi] - s.x[vi]) / h;
+            s.v[vi] = (s.y[vi] - s.x[vi]) * inv_h;
             s.x[vi] = s.y[vi];
         }
     }
