@@ -145,6 +145,13 @@ pub struct Mouth {
     pub teeth_clearance_mm: f32,
     /// Angular bins of the dental arch.
     pub arch_bins: u32,
+    /// Lips in contact: a pair of the contact rows closer (upward) than this above its least
+    /// separation is touching, mm.
+    pub lip_contact_mm: f32,
+    /// Touching lips hold together (moist skin pressed together does not slide): the share of
+    /// the pair's sideways and front-back offset from its rest offset that each substep
+    /// removes, in [0, 1]. 0: the lips only keep from crossing.
+    pub lip_seal: f32,
 }
 
 /// The tongue.
@@ -244,6 +251,12 @@ impl Physics {
         }
         if p.mouth.arch_bins < 8 || p.mouth.arch_bins > 4096 {
             problems.push("mouth.arch_bins must be between 8 and 4096".to_string());
+        }
+        if !(p.mouth.lip_contact_mm >= 0.0 && p.mouth.lip_contact_mm <= 10.0) {
+            problems.push("mouth.lip_contact_mm must be between 0 and 10".to_string());
+        }
+        if !(p.mouth.lip_seal >= 0.0 && p.mouth.lip_seal <= 1.0) {
+            problems.push("mouth.lip_seal must be in [0, 1]".to_string());
         }
         if problems.is_empty() {
             Ok(p)

@@ -245,6 +245,12 @@ pub(crate) struct Model {
     pub teeth_guard: Vec<TeethGuard>,
     /// Pairs of the lips' contact rows (upper node, lower node, least upward separation).
     pub lip_pairs: Vec<(u32, u32, f32)>,
+    /// The pairs' rest offsets (upper minus lower) sideways and front-back (x, z), metres.
+    pub lip_rest_offset: Vec<[f32; 2]>,
+    /// The upward separation above the least one below which a pair touches, metres.
+    pub lip_contact: f32,
+    /// Share of a touching pair's offset from rest removed per substep.
+    pub lip_seal: f32,
     /// Substeps per step.
     pub substeps: u32,
 }
@@ -569,6 +575,14 @@ impl Model {
             }
         }
 
+        let lip_rest_offset = lip_pairs
+            .iter()
+            .map(|&(u, l, _)| {
+                let d = rest[u as usize] - rest[l as usize];
+                [d.x, d.z]
+            })
+            .collect();
+
         // Substeps: omega·h below the accuracy for the chosen share of the active nodes.
         let mut omega: Vec<f32> = active
             .iter()
@@ -610,6 +624,9 @@ impl Model {
             arches,
             teeth_guard,
             lip_pairs,
+            lip_rest_offset,
+            lip_contact: mm(ph.mouth.lip_contact_mm),
+            lip_seal: ph.mouth.lip_seal,
             substeps,
         })
     }

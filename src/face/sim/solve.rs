@@ -456,14 +456,26 @@ fn contacts(m: &Model, carriers: &Carriers, s: &mut Scratch) {
             s.y[vi] = c + d * (least / len);
         }
     }
-    for &(u, l, least) in &m.lip_pairs {
+    // The lips: never through each other; where they touch, held together front to back and
+    // sideways (they press on each other rather than slide past).
+    for (&(u, l, least), rest) in m.lip_pairs.iter().zip(&m.lip_rest_offset) {
         let (ui, li) = (u as usize, l as usize);
+        let (mu, ml) = (m.mass[ui], m.mass[li]);
+        let (wu, wl) = (ml / (mu + ml), mu / (mu + ml));
         let sep = s.y[ui].y - s.y[li].y;
         if sep < least {
-            let (mu, ml) = (m.mass[ui], m.mass[li]);
             let fix = least - sep;
-            s.y[ui].y += fix * ml / (mu + ml);
-            s.y[li].y -= fix * mu / (mu + ml);
+            s.y[ui].y += fix * wu;
+            s.y[li].y -= fix * wl;
+        }
+        if sep < least + m.lip_contact {
+            let d = s.y[ui] - s.y[li];
+            let fx = (d.x - rest[0]) * m.lip_seal;
+            let fz = (d.z - rest[1]) * m.lip_seal;
+            s.y[ui].x -= fx * wu;
+            s.y[li].x += fx * wl;
+            s.y[ui].z -= fz * wu;
+            s.y[li].z += fz * wl;
         }
     }
 }
