@@ -152,6 +152,9 @@ pub struct Mouth {
     /// the pair's sideways and front-back offset from its rest offset that each substep
     /// removes, in [0, 1]. 0: the lips only keep from crossing.
     pub lip_seal: f32,
+    /// Below this jaw opening the touching lips are also pressed together (their upward
+    /// separation reduced by the same share, fully at a closed jaw, fading to none here).
+    pub lip_press_below_jaw: f32,
 }
 
 /// The tongue.
@@ -257,6 +260,9 @@ impl Physics {
         }
         if !(p.mouth.lip_seal >= 0.0 && p.mouth.lip_seal <= 1.0) {
             problems.push("mouth.lip_seal must be in [0, 1]".to_string());
+        }
+        if !(p.mouth.lip_press_below_jaw >= 0.0 && p.mouth.lip_press_below_jaw <= 1.0) {
+            problems.push("mouth.lip_press_below_jaw must be in [0, 1]".to_string());
         }
         if problems.is_empty() {
             Ok(p)

@@ -251,6 +251,8 @@ pub(crate) struct Model {
     pub lip_contact: f32,
     /// Share of a touching pair's offset from rest removed per substep.
     pub lip_seal: f32,
+    /// Jaw opening below which touching lips are also pressed together (0: never).
+    pub lip_press_below_jaw: f32,
     /// Substeps per step.
     pub substeps: u32,
 }
@@ -627,6 +629,7 @@ impl Model {
             lip_rest_offset,
             lip_contact: mm(ph.mouth.lip_contact_mm),
             lip_seal: ph.mouth.lip_seal,
+            lip_press_below_jaw: ph.mouth.lip_press_below_jaw,
             substeps,
         })
     }

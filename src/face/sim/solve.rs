@@ -362,6 +362,12 @@ pub(crate) fn advance(
         compression: comp,
     };
     let relax = ph.solver.jacobi_relaxation;
+    // The closed jaw presses the lips together; opening, it lets them part.
+    let lip_press = if m.lip_press_below_jaw > 0.0 {
+        (1.0 - c.get(crate::controls::Control::JawOpen) / m.lip_press_below_jaw).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     for (p, q) in s.y4.iter_mut().zip(&s.y) {
         *p = q.extend(0.0);
     }
@@ -414,7 +420,7 @@ pub(crate) fn advance(
         for (k, &v) in m.active.iter().enumerate() {
             s.y[v as usize] = s.xn[k].into();
         }
-        contacts(m, &carriers, s);
+        contacts(m, &carriers, lip_press, s);
         for &v in &m.active {
             let vi = v as usize;
             s.v[vi] = (s.y[vi] - s.x[vi]) * inv_h;
@@ -424,7 +430,7 @@ pub(crate) fn advance(
 }
 
 /// Lips in front of the teeth, lids off the eyeballs, the lips not through each other.
-fn contacts(m: &Model, carriers: &Carriers, s: &mut Scratch) {
+fn contacts(m: &Model, carriers: &Carriers, press: f32, s: &mut Scratch) {
     let jaw_inv = carriers.jaw.inverse();
     for g in &m.teeth_guard {
         let v = g.node as usize;
@@ -469,6 +475,10 @@ fn contacts(m: &Model, carriers: &Carriers, s: &mut Scratch) {
             s.y[li].y -= fix * wl;
         }
         if sep < least + m.lip_contact {
+            // Touching, or nearly, with the jaw closed: pressed together.
+            let press = (sep.max(least) - least) * m.lip_seal * press;
+            s.y[ui].y -= press * wu;
+            s.y[li].y += press * wl;
             let d = s.y[ui] - s.y[li];
             let fx = (d.x - rest[0]) * m.lip_seal;
             let fz = (d.z - rest[1]) * m.lip_seal;
