@@ -1,9 +1,12 @@
 //! The time-line played through the face simulation, measured on the simulated skin in mm: the
-//! lips meet at the centre of every /p b m/ (gap under 1 mm), /aa/ drops the jaw more than /iy/,
-//! /uw/ pushes the lips forward.
+//! lips meet at the centre of every /p b m/ (gap under 1 mm), also with a wide smile, an open
+//! surprised jaw, a sad face, fast speech and the closure's lead anywhere from 50 to 90 ms, and
+//! part again for the open vowel after it; /aa/ drops the jaw more than /iy/, /uw/ pushes the
+//! lips forward.
 
 use glam::Vec3;
 use std::sync::{Arc, OnceLock};
+use talking_head::animation::visemes::{closure_weight, VisemeTable, BUILTIN_VISEMES};
 use talking_head::animation::{AnimationConfig, Animator, Timeline, Utterance};
 use talking_head::emotion::{EmotionModel, EmotionPoint};
 use talking_head::face::{HeadModel, Simulator};
@@ -39,14 +42,24 @@ impl Played {
 }
 
 fn play(text: &str, emotion: EmotionPoint) -> Played {
+    play_with(text, InputFormat::Text, emotion, None)
+}
+
+fn play_with(
+    text: &str,
+    format: InputFormat,
+    emotion: EmotionPoint,
+    visemes: Option<Arc<VisemeTable>>,
+) -> Played {
     let model = EmotionModel::builtin().expect("emotions");
     let voice = VoiceProsody::builtin("kal").expect("voice");
     let doc = Frontend::shared()
         .expect("front end")
-        .process(text, InputFormat::Text, &emotion, &voice)
+        .process(text, format, &emotion, &voice)
         .expect("document");
     let config = AnimationConfig {
         idle: emotion,
+        visemes,
         ..AnimationConfig::default()
     };
     let animator =
@@ -145,4 +158,111 @@ fn aa_drops_the_jaw_more_than_iy_and_uw_pushes_the_lips_forward() {
         uw > 0.6 && uw > iy_f + 0.5,
         "uw {uw:.2} mm vs iy {iy_f:.2} mm"
     );
+}
+
+/// The built-in viseme table with the bilabial closure's lead replaced.
+fn with_lip_lead(lead_ms: f64) -> Arc<VisemeTable> {
+    let line = BUILTIN_VISEMES
+        .lines()
+        .skip_while(|l| l.trim() != "[closures.lips]")
+        .find(|l| l.trim_start().starts_with("lead_ms"))
+        .expect("[closures.lips] lead_ms");
+    let text = BUILTIN_VISEMES.replacen(line, &format!("lead_ms = {lead_ms:.1}"), 1);
+    let table = VisemeTable::from_toml(&text, "visemes with another lead").expect("visemes");
+    assert!(
+        table
+            .closures
+            .iter()
+            .any(|c| c.name == "lips" && c.lead_ms == lead_ms),
+        "the lead was not replaced"
+    );
+    Arc::new(table)
+}
+
+/// Whether a closure hold (p b m, or f v to the teeth) of a segment after segment `i` is in
+/// force at t (the lips are closing again).
+fn next_hold_begun(p: &Played, i: usize, t: f64) -> bool {
+    let table = p.animator.lips().table();
+    let t = t + table.lead_ms;
+    p.animator.utterance().segments[i + 1..].iter().any(|s| {
+        table.viseme(s.phone).closure.is_some_and(|ci| {
+            let cl = &table.closures[ci];
+            let centre = s.start_ms + s.duration_ms / 2.0;
+            closure_weight(
+                t,
+                centre,
+                s.duration_ms,
+                cl.core,
+                cl.lead_ms,
+                table.closure_ramp_ms,
+            ) > 0.0
+        })
+    })
+}
+
+fn is_open_vowel(p: Phone) -> bool {
+    matches!(
+        p,
+        Phone::Aa | Phone::Ae | Phone::Ah | Phone::Ao | Phone::Aw | Phone::Ay | Phone::Eh
+    )
+}
+
+#[test]
+fn bilabials_close_and_release_under_every_emotion_rate_and_lead() {
+    let model = EmotionModel::builtin().expect("emotions");
+    let text = "Papa bought a map, and Bob maybe brought the bottle by boat.";
+    let mut failures = Vec::new();
+    let mut released = 0;
+    for emotion in ["neutral", "joy", "surprise", "sadness"] {
+        let point = model.parse_point(emotion).expect(emotion);
+        for (rate, input, format) in [
+            ("default rate", text.to_string(), InputFormat::Text),
+            (
+                "fast",
+                format!("<speak><prosody rate=\"x-fast\">{text}</prosody></speak>"),
+                InputFormat::Ssml,
+            ),
+        ] {
+            for lead in [50.0, 90.0] {
+                let p = play_with(&input, format, point, Some(with_lip_lead(lead)));
+                let segs = &p.animator.utterance().segments;
+                let mut report = Vec::new();
+                let mut count = 0;
+                for (i, s) in segs.iter().enumerate() {
+                    if !matches!(s.phone, Phone::P | Phone::B | Phone::M) {
+                        continue;
+                    }
+                    count += 1;
+                    let centre = s.start_ms + s.duration_ms / 2.0;
+                    let gap = p.gap_mm(p.frame_at(centre));
+                    report.push(format!("{}@{centre:.0}: {gap:.2}", s.phone));
+                    if gap >= 1.0 {
+                        failures.push(format!(
+                            "{emotion}, {rate}, lead {lead}: lips {gap:.2} mm apart at /{}/ ({centre:.0} ms)",
+                            s.phone
+                        ));
+                    }
+                    // The open vowel after it opens the lips again, unless the next closure's
+                    // hold (p b m, or f v to the teeth) has already begun.
+                    let after = s.start_ms + s.duration_ms + 60.0;
+                    let next = segs.get(i + 1).map(|n| n.phone);
+                    if next.is_some_and(is_open_vowel) && !next_hold_begun(&p, i, after) {
+                        released += 1;
+                        let open = p.gap_mm(p.frame_at(after));
+                        report.push(format!("then {open:.2}"));
+                        if open < 1.5 {
+                            failures.push(format!(
+                                "{emotion}, {rate}, lead {lead}: lips only {open:.2} mm apart 60 ms after /{}/ ({after:.0} ms) before an open vowel",
+                                s.phone
+                            ));
+                        }
+                    }
+                }
+                assert!(count >= 9, "{emotion}, {rate}: {count} bilabials");
+                eprintln!("{emotion}, {rate}, lead {lead}: {report:?}");
+            }
+        }
+    }
+    assert!(released >= 16, "only {released} releases checked");
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -245,9 +245,9 @@ pub(crate) struct Model {
     pub teeth_guard: Vec<TeethGuard>,
     /// Pairs of the lips' contact rows (upper node, lower node, least upward separation).
     pub lip_pairs: Vec<(u32, u32, f32)>,
-    /// The pairs' rest offsets (upper minus lower) sideways and front-back (x, z), metres.
-    pub lip_rest_offset: Vec<[f32; 2]>,
-    /// The upward separation above the least one below which a pair touches, metres.
+    /// The pairs' rest offsets (upper minus lower), metres.
+    pub lip_rest_offset: Vec<Vec3>,
+    /// The upward separation above the rest one below which a pair touches, metres.
     pub lip_contact: f32,
     /// Share of a touching pair's offset from rest removed per substep.
     pub lip_seal: f32,
@@ -580,8 +580,7 @@ impl Model {
         let lip_rest_offset = lip_pairs
             .iter()
             .map(|&(u, l, _)| {
-                let d = rest[u as usize] - rest[l as usize];
-                [d.x, d.z]
+                rest[u as usize] - rest[l as usize]
             })
             .collect();
 

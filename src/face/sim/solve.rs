@@ -474,14 +474,15 @@ fn contacts(m: &Model, carriers: &Carriers, press: f32, s: &mut Scratch) {
             s.y[ui].y += fix * wu;
             s.y[li].y -= fix * wl;
         }
-        if sep < least + m.lip_contact {
-            // Touching, or nearly, with the jaw closed: pressed together.
-            let press = (sep.max(least) - least) * m.lip_seal * press;
+        if sep < rest.y + m.lip_contact {
+            // Touching, or nearly, with the jaw closed: pressed together (to their rest
+            // separation, so the face at rest stays at rest).
+            let press = (sep - rest.y).max(0.0) * m.lip_seal * press;
             s.y[ui].y -= press * wu;
             s.y[li].y += press * wl;
             let d = s.y[ui] - s.y[li];
-            let fx = (d.x - rest[0]) * m.lip_seal;
-            let fz = (d.z - rest[1]) * m.lip_seal;
+            let fx = (d.x - rest.x) * m.lip_seal;
+            let fz = (d.z - rest.z) * m.lip_seal;
             s.y[ui].x -= fx * wu;
             s.y[li].x += fx * wl;
             s.y[ui].z -= fz * wu;
