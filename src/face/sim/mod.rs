@@ -20,7 +20,9 @@
 //!   shrinks (volume kept: the cheek bunches up in a smile). Over bone the skin never comes
 //!   nearer the bone than a fraction of its depth, and the lips stay in front of the teeth (a
 //!   dental arch per jaw) and the lids off the eyeballs; the lips' contact rows never pass
-//!   through each other.
+//!   through each other, where they touch they hold together instead of sliding past each
+//!   other front to back, and with the jaw closed they are pressed together (the seal of a
+//!   /p b m/; `[mouth]` in the constants).
 //! - **Muscles**: every muscle of the inventory holds its skin by couplings whose targets are
 //!   where the muscle's points go when it contracts: a linear or sheet muscle slides its points
 //!   along its fibres toward the origin (each point's arc length shrinks by the shortening times

@@ -579,9 +579,7 @@ impl Model {
 
         let lip_rest_offset = lip_pairs
             .iter()
-            .map(|&(u, l, _)| {
-                rest[u as usize] - rest[l as usize]
-            })
+            .map(|&(u, l, _)| rest[u as usize] - rest[l as usize])
             .collect();
 
         // Substeps: omega·h below the accuracy for the chosen share of the active nodes.
