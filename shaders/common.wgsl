@@ -112,28 +112,41 @@ fn shadow_light() -> vec3<f32> {
 
 // Soft shadow from the shadow map, with penumbrae that widen with the distance between the
 // shadow's caster and where it falls (a softbox, not a point): a blocker search finds how far
-// the occluders are, then eight bilinear comparison taps spread over the penumbra. The lookup
-// moves out along the normal, more at grazing light, and the shadow fades out toward the
-// terminator, where the smooth shading and the faceted caster disagree.
+// the occluders are, then bilinear comparison taps spread over the penumbra. The blocker search
+// covers the widest penumbra the filter can take, so every point that the filter would see
+// partly shadowed finds its caster: a narrower search cuts the outer part of wide penumbrae
+// (the nose's shadow on the cheek) off in a hard edge. The lookup moves out along the normal,
+// more at grazing light, and the shadow fades out toward the terminator, where the smooth
+// shading and the faceted caster disagree.
 fn shadow_at(world_pos: vec3<f32>, world_normal: vec3<f32>) -> f32 {
+    return shadow_and_penumbra(world_pos, world_normal).x;
+}
+
+// The shadow (x: the light's fraction left) and the width of the penumbra there (y, metres;
+// 0 in full light).
+fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f32> {
     let ndl = dot(world_normal, shadow_light());
     let offset = 0.0006 + 0.0025 * (1.0 - clamp(ndl, 0.0, 1.0));
     let p = g.shadow_view_proj * vec4<f32>(world_pos + world_normal * offset, 1.0);
     let ndc = p.xyz / p.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
-        return 1.0;
+        return vec2<f32>(1.0, 0.0);
     }
     let size = vec2<f32>(textureDimensions(shadow_map));
     let texel = g.params.w;
     let texel_m = max(g.shadow_params.z, 1e-6);
-    // Blockers within the widest penumbra considered (1.5 cm).
-    let search = min(0.015 * g.shadow_params.y / texel_m, 24.0);
+    // The widest penumbra, in shadow-map texels: that of casters 3 cm away (the nose over the
+    // cheek), at most 24 texels.
+    let widest = clamp(0.03 * g.shadow_params.y / texel_m, 1.0, 24.0);
+    // The search turns from point to point like the filter below, so that its gaps move; 32
+    // taps over the widest penumbra find a caster as often as 8 did over a third of it.
+    let spin = hash3(world_pos * 4000.0) * 6.2832;
     var blockers = 0.0;
     var found = 0.0;
-    for (var i = 0; i < 8; i = i + 1) {
-        let a = f32(i) * 2.39996 + 0.4;
-        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 8.0) * search;
+    for (var i = 0; i < 32; i = i + 1) {
+        let a = f32(i) * 2.39996 + spin;
+        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 32.0) * widest;
         let c = clamp(vec2<i32>(uv * size + o), vec2<i32>(0), vec2<i32>(size) - 1);
         let d = textureLoad(shadow_map, c, 0);
         if (d < ndc.z - 0.002) {
@@ -142,19 +155,21 @@ fn shadow_at(world_pos: vec3<f32>, world_normal: vec3<f32>) -> f32 {
         }
     }
     if (found < 0.5) {
-        return 1.0;
+        return vec2<f32>(1.0, 0.0);
     }
     let distance_m = (ndc.z - blockers / found) * g.shadow_params.x;
-    let radius = clamp(distance_m * g.shadow_params.y / texel_m, 1.0, 24.0);
-    // The tap pattern turns from point to point, so few taps give fine grain, not bands.
-    let spin = hash3(world_pos * 4000.0) * 6.2832;
+    let radius = clamp(distance_m * g.shadow_params.y / texel_m, 1.0, widest);
+    // The tap pattern turns from point to point, so the taps give fine grain, not bands; 48
+    // of them keep the grain of a wide penumbra fine enough not to read as speckled skin
+    // (8 did).
     var sum = 0.0;
-    for (var i = 0; i < 8; i = i + 1) {
+    for (var i = 0; i < 48; i = i + 1) {
         let a = f32(i) * 2.39996 + spin;
-        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 8.0) * radius * texel;
+        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 48.0) * radius * texel;
         sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, ndc.z);
     }
-    return mix(1.0, sum / 8.0, smoothstep(0.0, 0.25, ndl));
+    let s = mix(1.0, sum / 48.0, smoothstep(0.0, 0.25, ndl));
+    return vec2<f32>(s, 2.0 * radius * texel_m);
 }
 
 // GGX specular times n·l, with Smith visibility and Schlick Fresnel.

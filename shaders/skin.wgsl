@@ -5,7 +5,7 @@
 //
 // Part parameters: p0.xy UV of the texture's corner, p0.zw its inverse size;
 // p1.x pore depth (m), p1.y pore cells per metre, p1.z/p1.w rest heights where the neck is
-// black / fully lit.
+// black / fully lit; p2.x how far red light travels under the skin into a shadow (m).
 
 @fragment
 fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
@@ -30,7 +30,12 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     let v = normalize(g.camera_pos.xyz - in.world_pos);
     let ao = in.bake.x;
     let thickness = in.bake.y;
-    let shadow = shadow_at(in.world_pos, n_smooth);
+    let shadow_pen = shadow_and_penumbra(in.world_pos, n_smooth);
+    let shadow = shadow_pen.x;
+    // Red light scattered under the skin reaches a fixed distance into a shadow, not a fixed
+    // fraction of its penumbra: a wide penumbra (the nose's soft shadow on the cheek) gets a
+    // thin red fringe, not a red patch that reads as a blotch on the skin.
+    let fringe = clamp(part.p2.x / max(shadow_pen.y, 1e-5), 0.0, 1.0);
     // The neck fades into the dark below the picture, hiding where the head was cut.
     let neck = smoothstep(part.p1.z, part.p1.w, in.rest.y);
 
@@ -45,11 +50,13 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
         let color = g.light_color[i].rgb;
         let ndl = dot(n_smooth, l);
         var s = 1.0;
+        // Red light reaches further into the shadow's edge than green and blue.
+        var red = 0.0;
         if (g.light_dir[i].w > 0.5) {
             s = shadow;
+            red = s * (1.0 - s) * 1.6 * fringe;
         }
-        // Red light reaches further into the shadow's edge than green and blue.
-        let s_rgb = vec3<f32>(s) + scatter * (s * (1.0 - s) * 1.6);
+        let s_rgb = vec3<f32>(s) + scatter * red;
         let soft = wrap_diffuse(ndl, w);
         // A narrow band past the terminator where light scattered under the skin comes out red.
         let bleed = max(wrap_diffuse(ndl, w + 0.3) - soft, 0.0);

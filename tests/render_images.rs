@@ -262,6 +262,126 @@ fn joy_moves_the_mouth_corners_and_surprise_the_brows_and_eyes() {
     assert!(surprise_eye > 2.0, "surprise: eyes {surprise_eye:.2}");
 }
 
+/// One patch of a picture: mean linear colour and grain (how much its pixels stand out from
+/// their eight neighbours, 8-bit steps).
+struct Patch {
+    linear: [f64; 3],
+    grain: f64,
+}
+
+fn srgb_channel_to_linear(c: u8) -> f64 {
+    let c = c as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The square of half-size `r` around (x, y).
+fn patch(img: &RgbaImage, (x, y): (f32, f32), r: i32) -> Patch {
+    let at = |px: i32, py: i32| img.get_pixel(px.clamp(0, 511) as u32, py.clamp(0, 511) as u32).0;
+    let (cx, cy) = (x.round() as i32, y.round() as i32);
+    let mut linear = [0.0f64; 3];
+    let mut grain = 0.0f64;
+    let mut n = 0.0f64;
+    for py in cy - r..=cy + r {
+        for px in cx - r..=cx + r {
+            let p = at(px, py);
+            for c in 0..3 {
+                linear[c] += srgb_channel_to_linear(p[c]);
+                let around: f64 = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
+                    .iter()
+                    .map(|(dx, dy)| at(px + dx, py + dy)[c] as f64)
+                    .sum();
+                grain += (p[c] as f64 - around / 8.0).abs();
+            }
+            n += 1.0;
+        }
+    }
+    Patch {
+        linear: linear.map(|v| v / n),
+        grain: grain / (3.0 * n),
+    }
+}
+
+/// Difference of the colours of two patches with their brightness divided out: the summed
+/// difference of each channel's share of the linear light, in percent points.
+fn chroma_difference(a: &Patch, b: &Patch) -> f64 {
+    let sa: f64 = a.linear.iter().sum::<f64>().max(1e-9);
+    let sb: f64 = b.linear.iter().sum::<f64>().max(1e-9);
+    (0..3)
+        .map(|c| (a.linear[c] / sa - b.linear[c] / sb).abs())
+        .sum::<f64>()
+        * 100.0
+}
+
+#[test]
+fn the_skin_has_the_same_colour_and_grain_on_both_sides_of_the_face() {
+    // The head is mirror-symmetric and so is its skin paint; the key light is not (it comes
+    // from the camera's left, so the nose shades the face's own left cheek). Light from the
+    // near-white lamps may change how bright mirrored patches are, not their colour or their
+    // grain. The nose's shadow used to show as a speckled, orange, hard-edged patch beside the
+    // nose running down to the mouth corner: a blotch on the skin.
+    let neutral = settled("neutral");
+    let mut f = fixture();
+    let lm = |n: &str| f.head.landmark(n).expect(n);
+    let nose = lm("nose_tip");
+    let corner = lm("mouth_corner_l");
+    let cheek = lm("cheek_l");
+    let wing = Vec3::new(0.017, nose.y - 0.004, nose.z - 0.018);
+    // Points on the face's own left (+X), each compared with its mirror image.
+    let points = [
+        ("beside the nose", Vec3::new(0.020, nose.y + 0.004, nose.z - 0.020)),
+        ("beside the nose's wing", wing + Vec3::new(0.006, 0.0, 0.0)),
+        ("nasolabial fold", wing.lerp(corner, 0.5) + Vec3::new(0.004, 0.0, 0.0)),
+        ("above the mouth corner", wing.lerp(corner, 0.8) + Vec3::new(0.004, 0.0, 0.0)),
+        ("cheek", cheek),
+        ("upper lip", corner.lerp(lm("upper_lip_mid"), 0.4) + Vec3::Y * 0.003),
+        ("lower lip", corner.lerp(lm("lower_lip_mid"), 0.4) - Vec3::Y * 0.004),
+        ("chin", lm("chin") + Vec3::new(0.012, 0.004, 0.0)),
+    ];
+    let img = f.front(&neutral);
+    let mut worst_chroma = (0.0f64, "");
+    let mut worst_grain = (0.0f64, "");
+    for (name, p) in points {
+        let mirror = Vec3::new(-p.x, p.y, p.z);
+        let (a, b) = (
+            patch(&img, f.project(p), 5),
+            patch(&img, f.project(mirror), 5),
+        );
+        let chroma = chroma_difference(&a, &b);
+        let grain = a.grain.max(b.grain) - a.grain.min(b.grain);
+        let bright = a.linear.iter().sum::<f64>() / b.linear.iter().sum::<f64>().max(1e-9);
+        eprintln!(
+            "{name}: colour {chroma:.2}, grain {:.2} / {:.2}, brightness ratio {bright:.2}",
+            a.grain, b.grain
+        );
+        if chroma > worst_chroma.0 {
+            worst_chroma = (chroma, name);
+        }
+        if grain > worst_grain.0 {
+            worst_grain = (grain, name);
+        }
+    }
+    // Measured on the settled neutral face (largest over the points): the old shadow gave
+    // 14.2 points of colour difference beside the nose's wing (8.3 to 8.8 at two more points)
+    // and 2.3 steps more grain; the corrected shadow gives 6.1 points and 1.1 steps. The lips
+    // (lit from one side, 5.2 points) and the cheek (1.6) show what the lighting alone does.
+    assert!(
+        worst_chroma.0 < 8.0,
+        "the skin {} differs in colour from its mirror image by {:.2} points (limit 8)",
+        worst_chroma.1,
+        worst_chroma.0
+    );
+    assert!(
+        worst_grain.0 < 1.6,
+        "the skin {} is grainier than its mirror image by {:.2} steps (limit 1.6)",
+        worst_grain.1,
+        worst_grain.0
+    );
+}
+
 #[test]
 fn rendering_is_repeatable() {
     let mut f = fixture();

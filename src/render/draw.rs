@@ -453,6 +453,7 @@ fn material_block(
                 bottom + s.neck_fade_mm * MM * 0.15,
                 bottom + s.neck_fade_mm * MM,
             ];
+            b.p[2] = [s.scatter_mm * MM, 0.0, 0.0, 0.0];
             b
         }
         Material::Eye => {

@@ -147,6 +147,10 @@ pub struct OrbitLook {
     pub pitch_deg: f32,
 }
 
+fn default_scatter_mm() -> f32 {
+    1.5
+}
+
 /// Skin shading and its generated texture.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -167,6 +171,11 @@ pub struct SkinLook {
     pub translucency: f32,
     /// Thickness at which thin parts stop glowing.
     pub thickness_mm: f32,
+    /// How far red light scattered under the skin reaches into a shadow, millimetres: the
+    /// width of the red fringe along a shadow's edge, however wide its penumbra. Looks written
+    /// before it existed get 1.5.
+    #[serde(default = "default_scatter_mm")]
+    pub scatter_mm: f32,
     /// Roughness of the broad specular layer.
     pub roughness: f32,
     /// Reflectance at normal incidence.
