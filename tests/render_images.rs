@@ -280,7 +280,10 @@ fn srgb_channel_to_linear(c: u8) -> f64 {
 
 /// The square of half-size `r` around (x, y).
 fn patch(img: &RgbaImage, (x, y): (f32, f32), r: i32) -> Patch {
-    let at = |px: i32, py: i32| img.get_pixel(px.clamp(0, 511) as u32, py.clamp(0, 511) as u32).0;
+    let at = |px: i32, py: i32| {
+        img.get_pixel(px.clamp(0, 511) as u32, py.clamp(0, 511) as u32)
+            .0
+    };
     let (cx, cy) = (x.round() as i32, y.round() as i32);
     let mut linear = [0.0f64; 3];
     let mut grain = 0.0f64;
@@ -290,10 +293,19 @@ fn patch(img: &RgbaImage, (x, y): (f32, f32), r: i32) -> Patch {
             let p = at(px, py);
             for c in 0..3 {
                 linear[c] += srgb_channel_to_linear(p[c]);
-                let around: f64 = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
-                    .iter()
-                    .map(|(dx, dy)| at(px + dx, py + dy)[c] as f64)
-                    .sum();
+                let around: f64 = [
+                    (-1, -1),
+                    (0, -1),
+                    (1, -1),
+                    (-1, 0),
+                    (1, 0),
+                    (-1, 1),
+                    (0, 1),
+                    (1, 1),
+                ]
+                .iter()
+                .map(|(dx, dy)| at(px + dx, py + dy)[c] as f64)
+                .sum();
                 grain += (p[c] as f64 - around / 8.0).abs();
             }
             n += 1.0;
@@ -332,13 +344,28 @@ fn the_skin_has_the_same_colour_and_grain_on_both_sides_of_the_face() {
     let wing = Vec3::new(0.017, nose.y - 0.004, nose.z - 0.018);
     // Points on the face's own left (+X), each compared with its mirror image.
     let points = [
-        ("beside the nose", Vec3::new(0.020, nose.y + 0.004, nose.z - 0.020)),
+        (
+            "beside the nose",
+            Vec3::new(0.020, nose.y + 0.004, nose.z - 0.020),
+        ),
         ("beside the nose's wing", wing + Vec3::new(0.006, 0.0, 0.0)),
-        ("nasolabial fold", wing.lerp(corner, 0.5) + Vec3::new(0.004, 0.0, 0.0)),
-        ("above the mouth corner", wing.lerp(corner, 0.8) + Vec3::new(0.004, 0.0, 0.0)),
+        (
+            "nasolabial fold",
+            wing.lerp(corner, 0.5) + Vec3::new(0.004, 0.0, 0.0),
+        ),
+        (
+            "above the mouth corner",
+            wing.lerp(corner, 0.8) + Vec3::new(0.004, 0.0, 0.0),
+        ),
         ("cheek", cheek),
-        ("upper lip", corner.lerp(lm("upper_lip_mid"), 0.4) + Vec3::Y * 0.003),
-        ("lower lip", corner.lerp(lm("lower_lip_mid"), 0.4) - Vec3::Y * 0.004),
+        (
+            "upper lip",
+            corner.lerp(lm("upper_lip_mid"), 0.4) + Vec3::Y * 0.003,
+        ),
+        (
+            "lower lip",
+            corner.lerp(lm("lower_lip_mid"), 0.4) - Vec3::Y * 0.004,
+        ),
         ("chin", lm("chin") + Vec3::new(0.012, 0.004, 0.0)),
     ];
     let img = f.front(&neutral);

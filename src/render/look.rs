@@ -434,6 +434,9 @@ impl Look {
         if self.cameras.margin.is_nan() || self.cameras.margin <= 0.1 {
             return Err("cameras.margin must be above 0.1".into());
         }
+        if !(self.skin.scatter_mm >= 0.0 && self.skin.scatter_mm.is_finite()) {
+            return Err("skin.scatter_mm must be zero or a positive number".into());
+        }
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return Err("exposure must be a positive number".into());
         }
@@ -499,6 +502,17 @@ mod tests {
         );
         let err = Look::from_toml("exposure = 1.0", "short.toml").expect_err("missing tables");
         assert!(err.to_string().contains("short.toml"));
+    }
+
+    #[test]
+    fn a_look_without_scatter_mm_still_loads_and_a_negative_one_is_refused() {
+        let line = "scatter_mm = 1.5\n";
+        assert!(BUILTIN_LOOK.contains(line));
+        let older = Look::from_toml(&BUILTIN_LOOK.replace(line, ""), "older.toml").expect("older");
+        assert_eq!(older.skin.scatter_mm, 1.5);
+        let text = BUILTIN_LOOK.replace(line, "scatter_mm = -2.0\n");
+        let err = Look::from_toml(&text, "mine.toml").expect_err("negative scatter");
+        assert!(err.to_string().contains("scatter_mm"), "{err}");
     }
 
     #[test]
