@@ -144,9 +144,15 @@ fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f3
     let spin = hash3(world_pos * 4000.0) * 6.2832;
     var blockers = 0.0;
     var found = 0.0;
+    // Tap i lies at the angle spin + i × the golden angle: each direction is the one before
+    // turned by the golden angle (no sine or cosine per tap, which a software renderer pays
+    // for dearly).
+    let turn = vec2<f32>(cos(2.39996), sin(2.39996));
+    let first = vec2<f32>(cos(spin), sin(spin));
+    var dir = first;
     for (var i = 0; i < 32; i = i + 1) {
-        let a = f32(i) * 2.39996 + spin;
-        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 32.0) * widest;
+        let o = dir * sqrt((f32(i) + 0.5) / 32.0) * widest;
+        dir = vec2<f32>(dir.x * turn.x - dir.y * turn.y, dir.x * turn.y + dir.y * turn.x);
         let c = clamp(vec2<i32>(uv * size + o), vec2<i32>(0), vec2<i32>(size) - 1);
         let d = textureLoad(shadow_map, c, 0);
         if (d < ndc.z - 0.002) {
@@ -163,9 +169,10 @@ fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f3
     // of them keep the grain of a wide penumbra fine enough not to read as speckled skin
     // (8 did).
     var sum = 0.0;
+    dir = first;
     for (var i = 0; i < 48; i = i + 1) {
-        let a = f32(i) * 2.39996 + spin;
-        let o = vec2<f32>(cos(a), sin(a)) * sqrt((f32(i) + 0.5) / 48.0) * radius * texel;
+        let o = dir * sqrt((f32(i) + 0.5) / 48.0) * radius * texel;
+        dir = vec2<f32>(dir.x * turn.x - dir.y * turn.y, dir.x * turn.y + dir.y * turn.x);
         sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, ndc.z);
     }
     let s = mix(1.0, sum / 48.0, smoothstep(0.0, 0.25, ndl));
