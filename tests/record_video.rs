@@ -300,3 +300,59 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+#[test]
+fn ctrl_c_stops_a_recording_and_leaves_nothing_behind() {
+    let dir = temp("interrupted");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let out = dir.join("frames");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_talking-head"))
+        .args([
+            "record",
+            "--quiet",
+            "--size",
+            "160x120",
+            "--fps",
+            "10",
+            "--out",
+            out.to_str().expect("path"),
+            "This is a long sentence that keeps the renderer busy for a good many frames, \
+             so that there is time to interrupt it in the middle of its work.",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    // Wait until frames are being written into the hidden partial folder.
+    let started = std::time::Instant::now();
+    let writing = loop {
+        let partial_frames = std::fs::read_dir(&dir)
+            .expect("dir")
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+            .any(|e| e.path().is_dir() && !frames_in(&e.path()).is_empty());
+        if partial_frames {
+            break true;
+        }
+        if child.try_wait().expect("child").is_some()
+            || started.elapsed() > std::time::Duration::from_secs(120)
+        {
+            break false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert!(writing, "the recording never started writing frames");
+    let pid = child.id().to_string();
+    Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .expect("kill");
+    let o = child.wait_with_output().expect("the recording ends");
+    assert!(!o.status.success(), "an interrupted recording is a failure");
+    assert!(stderr(&o).contains("cancelled"), "{}", stderr(&o));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

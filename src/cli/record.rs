@@ -3,6 +3,7 @@
 
 use anyhow::{bail, Context};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use talking_head::face::Simulator;
 use talking_head::record::encode::{OutputKind, Sink};
@@ -136,7 +137,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (None, None, None) => bail!("nothing to record: give a TEXT, --file or --script"),
     };
 
+    let interrupted = on_interrupt();
     let plan = Plan::new(&script, &settings, &model)?;
+    if interrupted.load(Ordering::SeqCst) {
+        return Err(talking_head::record::RecordError::Cancelled.into());
+    }
     for n in &plan.notes {
         eprintln!("note: {n}");
     }
@@ -163,7 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &mut frames,
         sink,
         &mut progress,
-        &|| false,
+        &|| interrupted.load(Ordering::SeqCst),
     )?;
     let t = report.timing;
     let busy = (t.simulate + t.render + t.encode).as_secs_f64().max(1e-9);
@@ -184,6 +189,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{n}");
     }
     Ok(())
+}
+
+/// A flag that Ctrl-C (SIGINT, SIGTERM) sets, so that an interrupted recording stops between
+/// frames and removes its partial output. A second Ctrl-C ends the program at once.
+fn on_interrupt() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let seen = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if seen.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: stopping after this frame and removing the partial output");
+    });
+    if let Err(e) = installed {
+        eprintln!("note: an interrupted recording may leave a hidden partial file: {e}");
+    }
+    flag
 }
 
 #[cfg(test)]

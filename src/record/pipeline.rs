@@ -489,11 +489,17 @@ pub fn render_plan(
         let rgba = frames_out.render(&f)?;
         timing.render += t0.elapsed();
         let t0 = Instant::now();
-        sink.push_frame(&rgba)?;
+        // An interrupt reaches ffmpeg too (the terminal signals the whole process group), so a
+        // failed write after a cancel is the cancel, not an encoder fault.
+        sink.push_frame(&rgba)
+            .map_err(|e| if cancel() { RecordError::Cancelled } else { e })?;
         timing.encode += t0.elapsed();
         progress.update(i + 1);
     }
     progress.finish();
+    if cancel() {
+        return Err(RecordError::Cancelled);
+    }
     let t0 = Instant::now();
     let note = sink.finish()?;
     timing.encode += t0.elapsed();
