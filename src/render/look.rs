@@ -147,6 +147,10 @@ pub struct OrbitLook {
     pub pitch_deg: f32,
 }
 
+fn default_scatter_mm() -> f32 {
+    1.5
+}
+
 /// Skin shading and its generated texture.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -167,6 +171,11 @@ pub struct SkinLook {
     pub translucency: f32,
     /// Thickness at which thin parts stop glowing.
     pub thickness_mm: f32,
+    /// How far red light scattered under the skin reaches into a shadow, millimetres: the
+    /// width of the red fringe along a shadow's edge, however wide its penumbra. Looks written
+    /// before it existed get 1.5.
+    #[serde(default = "default_scatter_mm")]
+    pub scatter_mm: f32,
     /// Roughness of the broad specular layer.
     pub roughness: f32,
     /// Reflectance at normal incidence.
@@ -425,6 +434,9 @@ impl Look {
         if self.cameras.margin.is_nan() || self.cameras.margin <= 0.1 {
             return Err("cameras.margin must be above 0.1".into());
         }
+        if !(self.skin.scatter_mm >= 0.0 && self.skin.scatter_mm.is_finite()) {
+            return Err("skin.scatter_mm must be zero or a positive number".into());
+        }
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return Err("exposure must be a positive number".into());
         }
@@ -490,6 +502,17 @@ mod tests {
         );
         let err = Look::from_toml("exposure = 1.0", "short.toml").expect_err("missing tables");
         assert!(err.to_string().contains("short.toml"));
+    }
+
+    #[test]
+    fn a_look_without_scatter_mm_still_loads_and_a_negative_one_is_refused() {
+        let line = "scatter_mm = 1.5\n";
+        assert!(BUILTIN_LOOK.contains(line));
+        let older = Look::from_toml(&BUILTIN_LOOK.replace(line, ""), "older.toml").expect("older");
+        assert_eq!(older.skin.scatter_mm, 1.5);
+        let text = BUILTIN_LOOK.replace(line, "scatter_mm = -2.0\n");
+        let err = Look::from_toml(&text, "mine.toml").expect_err("negative scatter");
+        assert!(err.to_string().contains("scatter_mm"), "{err}");
     }
 
     #[test]
