@@ -15,7 +15,6 @@ use crate::face::{HeadModel, Simulator};
 use crate::record::encode::{check_destination, ffmpeg_available, OutputKind, Sink};
 use crate::record::pipeline::{render_plan, FrameRenderer, Plan, RecordSettings};
 use crate::record::progress::Progress;
-use crate::record::schedule::frame_count;
 use crate::record::script::Script;
 use crate::record::RecordError;
 use crate::speech::input::InputFormat;
@@ -222,7 +221,7 @@ fn record(
     let mut sim =
         Simulator::new(Arc::clone(&head)).map_err(|e| RecordError::Face(e.to_string()))?;
     let mut frames = FrameRenderer::new(head, &settings)?;
-    let n = frame_count(plan.duration_ms / 1000.0, settings.fps);
+    let n = plan.frame_count(settings.fps);
     total.store(n, Ordering::Release);
     if let Ok(mut s) = status.lock() {
         *s = RecordStatus::Rendering;

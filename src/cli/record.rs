@@ -158,8 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let head = Arc::new(super::head_model(None)?);
     let mut sim = Simulator::new(head.clone())?;
     let mut frames = FrameRenderer::new(head, &settings)?;
-    let total =
-        talking_head::record::schedule::frame_count(plan.duration_ms / 1000.0, settings.fps);
+    let total = plan.frame_count(settings.fps);
     let mut progress = Progress::new(total, args.quiet);
     let (report, note) = render_plan(
         &plan,

@@ -153,6 +153,11 @@ fn silence(samples: usize) -> Vec<f32> {
 }
 
 impl Plan {
+    /// The number of video frames at `fps` that cover the plan's audio (within one frame).
+    pub fn frame_count(&self, fps: u32) -> u64 {
+        frame_count(self.duration_ms / 1000.0, fps)
+    }
+
     /// Plans a script: the speech synthesized, the face's time-line laid out.
     pub fn new(
         script: &Script,
@@ -432,7 +437,7 @@ pub fn render_plan(
     cancel: &dyn Fn() -> bool,
 ) -> Result<(RecordReport, Option<String>), RecordError> {
     let mut timing = Timing::default();
-    let frames = frame_count(plan.duration_ms / 1000.0, settings.fps);
+    let frames = plan.frame_count(settings.fps);
     let step_ms = SIM_STEP_S * 1000.0;
     let settle_steps = (settings.settle_s / SIM_STEP_S).round() as u64;
 
