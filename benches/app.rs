@@ -1,9 +1,13 @@
 //! Criterion benchmarks of the desktop app:
 //!
-//! - `app/window_frame_1280x720`: one whole frame of the app window at 1280×720 (egui's panels,
-//!   the disc, the expert sliders, the face through its paint callback, egui-wgpu's draw) into
-//!   an offscreen target like the window's surface, waiting until the GPU has finished; on a
-//!   machine without a GPU that is Mesa's software renderer. Nothing is presented.
+//! - `app/window_frame_1280x720_<tier>`: one whole frame of the app window at 1280×720 (egui's
+//!   panels, the disc, the expert sliders, the face through its paint callback drawn anew at
+//!   the quality tier, egui-wgpu's draw) into an offscreen target like the window's surface,
+//!   waiting until the GPU has finished; on a machine without a GPU that is Mesa's software
+//!   renderer. Nothing is presented. The face is drawn anew every frame (a new simulation
+//!   state each time, as while it moves).
+//! - `app/window_frame_1280x720_panels_only`: the same frame when no new state has come (a
+//!   repaint for the panels): the face is shown as drawn before.
 //! - `app/sim_step_period`: the simulation thread on the real clock with the real simulator:
 //!   each iteration is one step, so the time is the step period (25 ms when on schedule); the
 //!   jitter (lateness of each wake-up behind its deadline, late wake-ups, dropped steps) is
@@ -17,7 +21,7 @@ use talking_head::app::sim_thread::{RealClock, SimConfig, SimThread};
 use talking_head::app::window::LoadedHead;
 use talking_head::app::{face_stepper, App, Settings};
 use talking_head::emotion::EmotionModel;
-use talking_head::render::{Gpu, GpuOptions, Look};
+use talking_head::render::{Gpu, GpuOptions, Look, QualityChoice};
 
 fn window_frame(c: &mut Criterion) {
     let look = Look::builtin().expect("look");
@@ -38,6 +42,7 @@ fn window_frame(c: &mut Criterion) {
     let head = LoadedHead::builtin(&look).expect("head");
     let joy = app.model().lexicon.lookup("joy").expect("joy").point;
     app.start_at(joy);
+    let tiers = look.quality.tiers.clone();
     let mut w = HeadlessWindow::new(app, head, look, gpu, [1280, 720]).expect("window");
     // Fonts, textures and pipelines warm up in the first frames.
     for _ in 0..3 {
@@ -46,7 +51,27 @@ fn window_frame(c: &mut Criterion) {
     let mut group = c.benchmark_group("app");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
-    group.bench_function("window_frame_1280x720", |b| {
+    for tier in &tiers {
+        w.app
+            .set_quality(QualityChoice::Tier(tier.name.clone()))
+            .expect("tier");
+        for _ in 0..2 {
+            w.frame().expect("frame");
+        }
+        group.bench_function(format!("window_frame_1280x720_{}", tier.name), |b| {
+            b.iter(|| {
+                // The user orbits the camera: the face is drawn anew every frame.
+                w.orbit_face(2.0);
+                w.frame().expect("frame")
+            })
+        });
+    }
+    // The face stands still (the state shown is held): a repaint for the panels only.
+    w.app.hold_face(true);
+    for _ in 0..2 {
+        w.frame().expect("frame");
+    }
+    group.bench_function("window_frame_1280x720_panels_only", |b| {
         b.iter(|| w.frame().expect("frame"))
     });
     group.finish();

@@ -1,8 +1,9 @@
-//! Criterion benchmarks of the renderer: the time of one offscreen frame at 1280×720
-//! (prepare, shadow pass, 4× MSAA main pass, resolve and readback) on whatever adapter wgpu
-//! finds, and the CPU cost per frame of preparing the draw data (skin normals recomputed from
-//! moved positions, lashes carried along, uniforms) and of interpolating between two simulated
-//! frames, as the app does between 40 Hz steps.
+//! Criterion benchmarks of the renderer: the time of one offscreen frame at 1280×720 with each
+//! quality tier of the look (`render/frame_1280x720_<tier>`: prepare, shadow pass, main pass at
+//! the tier's samples and internal resolution, resolve or upscale, readback) on whatever adapter
+//! wgpu finds, and the CPU cost per frame of preparing the draw data (skin normals recomputed
+//! from moved positions, lashes carried along, uniforms) and of interpolating between two
+//! simulated frames, as the app does between 40 Hz steps.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -87,14 +88,19 @@ fn frame(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(10));
-    group.bench_function("frame_1280x720", |b| {
-        b.iter(|| {
-            k ^= 1;
-            renderer
-                .render_image(&gpu, &mut target, black_box(&frames[k]), &view)
-                .expect("frame")
-        })
-    });
+    for tier in &look.quality.tiers {
+        renderer
+            .set_quality(&gpu.device, tier)
+            .expect("the tier's pipelines");
+        group.bench_function(format!("frame_1280x720_{}", tier.name), |b| {
+            b.iter(|| {
+                k ^= 1;
+                renderer
+                    .render_image(&gpu, &mut target, black_box(&frames[k]), &view)
+                    .expect("frame")
+            })
+        });
+    }
     group.finish();
 }
 

@@ -30,7 +30,7 @@ struct Globals {
     // Viewport width, height in pixels; z: view mode (0 shaded, 1 wire, 2 skull, 3 muscles).
     viewport: vec4<f32>,
     // x: the shadow map's depth range (m), y: softness (light size over distance),
-    // z: one shadow-map texel (m).
+    // z: one shadow-map texel (m), w: spacing of the fixed filter's taps (texels).
     shadow_params: vec4<f32>,
 };
 
@@ -50,6 +50,21 @@ struct Part {
     p3: vec4<f32>,
     p4: vec4<f32>,
 };
+
+// The quality tier's switches: pipeline-overridable constants that the renderer sets from the
+// tier (`[quality]` in `assets/render/look.toml`); the defaults are the `high` tier. Branches on
+// them are resolved when the pipeline is built, so a tier pays only for what it draws.
+// How the key light's shadow is found: 0 none (the baked ambient occlusion only), 1 a fixed
+// smooth filter of nine bilinear comparisons, 2 the soft shadow (blocker search, wide filter).
+override SHADOW_TECHNIQUE: u32 = 2u;
+// Lights summed, of the rig's three (key, fill, rim; the first ones are kept).
+override LIGHT_COUNT: i32 = 3;
+// Specular lobes of the skin: 2 a broad layer and a tighter sheen, 1 the broad layer alone.
+override SPECULAR_LOBES: i32 = 2;
+// The skin's subsurface terms (red bleed, warm shadows, light through thin parts).
+override SUBSURFACE: bool = true;
+// Fine bumps: the skin's pores, the teeth's and the tongue's.
+override PORES: bool = true;
 
 @group(0) @binding(0) var<uniform> g: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
@@ -125,6 +140,9 @@ fn shadow_at(world_pos: vec3<f32>, world_normal: vec3<f32>) -> f32 {
 // The shadow (x: the light's fraction left) and the width of the penumbra there (y, metres;
 // 0 in full light).
 fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f32> {
+    if (SHADOW_TECHNIQUE == 0u) {
+        return vec2<f32>(1.0, 0.0);
+    }
     let ndl = dot(world_normal, shadow_light());
     let offset = 0.0006 + 0.0025 * (1.0 - clamp(ndl, 0.0, 1.0));
     let p = g.shadow_view_proj * vec4<f32>(world_pos + world_normal * offset, 1.0);
@@ -136,6 +154,9 @@ fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f3
     let size = vec2<f32>(textureDimensions(shadow_map));
     let texel = g.params.w;
     let texel_m = max(g.shadow_params.z, 1e-6);
+    if (SHADOW_TECHNIQUE == 1u) {
+        return shadow_fixed(uv, ndc.z, ndl, texel, texel_m);
+    }
     // The widest penumbra, in shadow-map texels: that of casters 3 cm away (the nose over the
     // cheek), at most 24 texels.
     let widest = clamp(0.03 * g.shadow_params.y / texel_m, 1.0, 24.0);
@@ -177,6 +198,23 @@ fn shadow_and_penumbra(world_pos: vec3<f32>, world_normal: vec3<f32>) -> vec2<f3
     }
     let s = mix(1.0, sum / 48.0, smoothstep(0.0, 0.25, ndl));
     return vec2<f32>(s, 2.0 * radius * texel_m);
+}
+
+// The cheap shadow: nine bilinear comparisons on a 3×3 grid, weighted 1-2-1 in each direction
+// (a smooth tent), spread `shadow_params.w` texels apart: every shadow edge gets the same soft
+// penumbra, a few texels wide, without a blocker search.
+fn shadow_fixed(uv: vec2<f32>, depth: f32, ndl: f32, texel: f32, texel_m: f32) -> vec2<f32> {
+    let step = g.shadow_params.w * texel;
+    var sum = 0.0;
+    for (var y = -1; y <= 1; y = y + 1) {
+        for (var x = -1; x <= 1; x = x + 1) {
+            let w = f32((2 - abs(x)) * (2 - abs(y)));
+            let o = vec2<f32>(f32(x), f32(y)) * step;
+            sum = sum + w * textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
+        }
+    }
+    let s = mix(1.0, sum / 16.0, smoothstep(0.0, 0.25, ndl));
+    return vec2<f32>(s, (2.0 * g.shadow_params.w + 1.0) * texel_m);
 }
 
 // GGX specular times n·l, with Smith visibility and Schlick Fresnel.

@@ -54,7 +54,7 @@ fn fs_eye(in: SurfaceOut) -> @location(0) vec4<f32> {
 
     var diffuse = vec3<f32>(0.0);
     var spec = vec3<f32>(0.0);
-    for (var i = 0; i < 3; i = i + 1) {
+    for (var i = 0; i < LIGHT_COUNT; i = i + 1) {
         let l = g.light_dir[i].xyz;
         var s = 1.0;
         if (g.light_dir[i].w > 0.5) {

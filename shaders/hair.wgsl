@@ -40,7 +40,7 @@ fn fs_hair(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     alpha = alpha * part.albedo.a;
     let v = normalize(g.camera_pos.xyz - in.world_pos);
     var light = vec3<f32>(0.0);
-    for (var i = 0; i < 3; i = i + 1) {
+    for (var i = 0; i < LIGHT_COUNT; i = i + 1) {
         let l = g.light_dir[i].xyz;
         light = light + g.light_color[i].rgb * (wrap_diffuse(dot(n, l), part.surface.z) + ggx(n, v, l, part.surface.x, part.surface.y));
     }

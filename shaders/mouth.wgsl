@@ -8,7 +8,7 @@ fn lit_surface(in: SurfaceOut, n: vec3<f32>, albedo: vec3<f32>, scatter_amount: 
     let shadow = shadow_at(in.world_pos, n);
     var diffuse = vec3<f32>(0.0);
     var spec = vec3<f32>(0.0);
-    for (var i = 0; i < 3; i = i + 1) {
+    for (var i = 0; i < LIGHT_COUNT; i = i + 1) {
         let l = g.light_dir[i].xyz;
         var s = 1.0;
         if (g.light_dir[i].w > 0.5) {
@@ -32,7 +32,9 @@ fn fs_teeth(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) 
     if (!front) {
         n = -n;
     }
-    n = bumped(n, in.world_pos, (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x);
+    if (PORES) {
+        n = bumped(n, in.world_pos, (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x);
+    }
     // Enamel is a little greyer and more translucent toward the biting edge and between teeth.
     let mottle = value_noise(in.rest * 900.0);
     let albedo = part.albedo.rgb * (0.9 + 0.12 * mottle);
@@ -45,7 +47,9 @@ fn fs_tongue(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0)
     if (!front) {
         n = -n;
     }
-    n = bumped(n, in.world_pos, (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x);
+    if (PORES) {
+        n = bumped(n, in.world_pos, (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x);
+    }
     let albedo = part.albedo.rgb * (0.85 + 0.3 * value_noise(in.rest * 1500.0));
     return finish(lit_surface(in, n, albedo, 1.0));
 }

@@ -25,8 +25,11 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     }
     // Pores bump the specular layer; diffuse light, scattered under the surface, does not see
     // them.
-    let pore = (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x;
-    let n = bumped(n_smooth, in.world_pos, pore);
+    var n = n_smooth;
+    if (PORES) {
+        let pore = (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x;
+        n = bumped(n_smooth, in.world_pos, pore);
+    }
     let v = normalize(g.camera_pos.xyz - in.world_pos);
     let ao = in.bake.x;
     let thickness = in.bake.y;
@@ -45,7 +48,7 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     let scatter = part.scatter.rgb;
     var diffuse = vec3<f32>(0.0);
     var spec = vec3<f32>(0.0);
-    for (var i = 0; i < 3; i = i + 1) {
+    for (var i = 0; i < LIGHT_COUNT; i = i + 1) {
         let l = g.light_dir[i].xyz;
         let color = g.light_color[i].rgb;
         let ndl = dot(n_smooth, l);
@@ -56,20 +59,30 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
             s = shadow;
             red = s * (1.0 - s) * 1.6 * fringe;
         }
-        let s_rgb = vec3<f32>(s) + scatter * red;
         let soft = wrap_diffuse(ndl, w);
-        // A narrow band past the terminator where light scattered under the skin comes out red.
-        let bleed = max(wrap_diffuse(ndl, w + 0.3) - soft, 0.0);
-        let lit = vec3<f32>(soft) + scatter * bleed * 0.8;
-        diffuse = diffuse + color * lit * s_rgb * mix(1.0, ao, 0.7);
-        // Light scattered in from the lit skin around keeps shadows warm.
-        diffuse = diffuse + color * vec3<f32>(0.8, 0.4, 0.25) * (1.0 - s) * soft * 0.07 * ao;
-        // Light through thin parts (ears, nostrils, lids), seen against the light.
-        let through = pow(clamp(dot(v, -normalize(l + n_smooth * 0.4)), 0.0, 1.0), 3.0);
-        let thin = exp(-thickness / max(part.scatter.w, 1e-4));
-        diffuse = diffuse + color * scatter * through * thin * part.surface.w * ao * ao;
-        // A broad specular layer and a tighter sheen.
-        spec = spec + color * (ggx(n, v, l, rough, f0) + 0.15 * ggx(n, v, l, rough * 0.6, f0)) * s * gloss;
+        if (SUBSURFACE) {
+            let s_rgb = vec3<f32>(s) + scatter * red;
+            // A narrow band past the terminator where light scattered under the skin comes out
+            // red.
+            let bleed = max(wrap_diffuse(ndl, w + 0.3) - soft, 0.0);
+            let lit = vec3<f32>(soft) + scatter * bleed * 0.8;
+            diffuse = diffuse + color * lit * s_rgb * mix(1.0, ao, 0.7);
+            // Light scattered in from the lit skin around keeps shadows warm.
+            diffuse = diffuse + color * vec3<f32>(0.8, 0.4, 0.25) * (1.0 - s) * soft * 0.07 * ao;
+            // Light through thin parts (ears, nostrils, lids), seen against the light.
+            let through = pow(clamp(dot(v, -normalize(l + n_smooth * 0.4)), 0.0, 1.0), 3.0);
+            let thin = exp(-thickness / max(part.scatter.w, 1e-4));
+            diffuse = diffuse + color * scatter * through * thin * part.surface.w * ao * ao;
+        } else {
+            diffuse = diffuse + color * (soft * s * mix(1.0, ao, 0.7));
+        }
+        if (SPECULAR_LOBES > 1) {
+            // A broad specular layer and a tighter sheen.
+            spec = spec + color * (ggx(n, v, l, rough, f0) + 0.15 * ggx(n, v, l, rough * 0.6, f0)) * s * gloss;
+        } else {
+            // The broad layer alone, carrying the sheen's share of the light.
+            spec = spec + color * (1.15 * ggx(n, v, l, rough, f0)) * s * gloss;
+        }
     }
     let ambient = hemisphere(n_smooth) * ao;
     // Soft sky reflection, strongest at grazing angles.

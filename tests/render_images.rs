@@ -262,6 +262,109 @@ fn joy_moves_the_mouth_corners_and_surprise_the_brows_and_eyes() {
     assert!(surprise_eye > 2.0, "surprise: eyes {surprise_eye:.2}");
 }
 
+impl Fixture {
+    /// Runs `f` with the renderer on the tier called `name`, then puts it back on `high` (the
+    /// tests take turns on one renderer and expect the full look).
+    fn with_tier<T>(&mut self, name: &str, f: impl FnOnce(&mut Fixture) -> T) -> T {
+        let tier = self.look.quality.tier(name).expect(name).clone();
+        let high = self.look.quality.tiers[0].clone();
+        self.renderer
+            .set_quality(&self.gpu.device, &tier)
+            .expect("the tier's pipelines");
+        let out = f(self);
+        self.renderer
+            .set_quality(&self.gpu.device, &high)
+            .expect("high again");
+        out
+    }
+}
+
+/// The tiers other than `high`, from the look.
+fn cheaper_tiers() -> Vec<String> {
+    let look = Look::builtin().expect("look");
+    look.quality.tiers[1..].iter().map(|t| t.name.clone()).collect()
+}
+
+#[test]
+fn every_tier_matches_its_golden_image() {
+    // `high` is checked by the_settled_faces_match_their_golden_images.
+    let frame = settled("neutral");
+    let mut f = fixture();
+    for name in cheaper_tiers() {
+        let img = f.with_tier(&name, |f| f.front(&frame));
+        assert!(img.pixels().all(|p| p.0[3] == 255), "the image is opaque");
+        check_golden(&format!("neutral_front_512_{name}"), &img);
+    }
+}
+
+#[test]
+fn every_tier_draws_the_same_frame_the_same_way() {
+    // Recordings are deterministic for a given tier.
+    let frame = settled("joy");
+    let mut f = fixture();
+    for name in cheaper_tiers() {
+        let (a, b) = f.with_tier(&name, |f| (f.front(&frame), f.front(&frame)));
+        let d = image_difference(&a, &b, 0).expect("same size");
+        assert_eq!(d.max_abs, 0, "{name}: two renders of the same frame differ");
+    }
+}
+
+#[test]
+fn the_cheaper_tiers_keep_the_face_and_its_expressions_readable() {
+    // A cheaper tier must still show what the face does: the same measures as for `high`
+    // (joy at the mouth corners, surprise at the brows and eyes), and a picture close to
+    // `high`'s, not another face.
+    let (neutral, joy, surprise) = (settled("neutral"), settled("joy"), settled("surprise"));
+    let mut f = fixture();
+    let lm = |f: &Fixture, n: &str| f.head.landmark(n).expect(n);
+    let corners = [
+        f.project(lm(&f, "mouth_corner_l")),
+        f.project(lm(&f, "mouth_corner_r")),
+    ];
+    let brows = [
+        f.project(lm(&f, "brow_inner_l").lerp(lm(&f, "brow_outer_l"), 0.5)),
+        f.project(lm(&f, "brow_inner_r").lerp(lm(&f, "brow_outer_r"), 0.5)),
+    ];
+    let eyes = [
+        f.project(lm(&f, "eye_center_l") + Vec3::Z * 0.012),
+        f.project(lm(&f, "eye_center_r") + Vec3::Z * 0.012),
+    ];
+    let high = f.front(&neutral);
+    let diff = |a: &RgbaImage, b: &RgbaImage, at: &[(f32, f32); 2]| {
+        at.iter()
+            .map(|&p| region_difference(a, b, p, 12))
+            .fold(f64::INFINITY, f64::min)
+    };
+    for name in cheaper_tiers() {
+        let (n, j, s) = f.with_tier(&name, |f| {
+            (f.front(&neutral), f.front(&joy), f.front(&surprise))
+        });
+        let (joy_mouth, joy_brow) = (diff(&n, &j, &corners), diff(&n, &j, &brows));
+        let (surprise_brow, surprise_eye) = (diff(&n, &s, &brows), diff(&n, &s, &eyes));
+        let to_high = image_difference(&n, &high, 24).expect("same size");
+        eprintln!(
+            "{name}: joy mouth {joy_mouth:.2} brow {joy_brow:.2}; surprise brow {surprise_brow:.2} eye {surprise_eye:.2}; from high: mean {:.2}, {:.1}% of pixels",
+            to_high.mean_abs,
+            to_high.differing_fraction * 100.0
+        );
+        assert!(
+            joy_mouth > 3.0 && joy_mouth > 1.5 * joy_brow,
+            "{name}: joy at the mouth corners {joy_mouth:.2}, brows {joy_brow:.2}"
+        );
+        assert!(
+            surprise_brow > 3.0 && surprise_brow > 2.0 * joy_brow,
+            "{name}: surprise at the brows {surprise_brow:.2}, joy's {joy_brow:.2}"
+        );
+        assert!(surprise_eye > 2.0, "{name}: surprise at the eyes {surprise_eye:.2}");
+        // The same face in a cheaper light: on average within a few 8-bit steps of high.
+        assert!(
+            to_high.mean_abs < 6.0,
+            "{name} is far from high: mean {:.2}",
+            to_high.mean_abs
+        );
+    }
+}
+
 /// One patch of a picture: mean linear colour and grain (how much its pixels stand out from
 /// their eight neighbours, 8-bit steps).
 struct Patch {
@@ -899,22 +1002,16 @@ fn the_inside_of_the_mouth_darkens_with_depth() {
     );
 }
 
-#[test]
-fn a_foreign_non_srgb_pass_gets_the_same_picture() {
-    // The app paints into egui's pass: another format (not sRGB), another sample count. The
-    // renderer records into a pass it does not own and encodes sRGB in its shaders.
-    let f = fixture();
-    let gpu = f.gpu.clone();
-    let head = f.head.clone();
-    let look = f.look.clone();
-    drop(f);
-    let format = TargetFormat {
-        color: wgpu::TextureFormat::Rgba8Unorm,
-        depth: wgpu::TextureFormat::Depth24Plus,
-        samples: 1,
-    };
-    let mut r = Renderer::new(&gpu.device, &gpu.queue, format, look.clone()).expect("renderer");
-    r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
+/// What the app does each frame: `prepare` into egui's encoder, `paint` into a pass of
+/// `format` (256×256) that someone else owns and cleared to red. Returns whether the face was
+/// drawn anew and the pass's pixels.
+fn paint_into(
+    r: &mut Renderer,
+    gpu: &Gpu,
+    format: TargetFormat,
+    frame: &FrameState,
+    view: &View,
+) -> (bool, RgbaImage) {
     let size = wgpu::Extent3d {
         width: 256,
         height: 256,
@@ -939,17 +1036,10 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
     let depth = tex(format.depth, wgpu::TextureUsages::RENDER_ATTACHMENT);
     let color_view = color.create_view(&Default::default());
     let depth_view = depth.create_view(&Default::default());
-    let view = View::new(Camera::framing(&head, CameraPreset::Front, &look.cameras));
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    r.prepare(
-        &gpu.device,
-        &gpu.queue,
-        &mut encoder,
-        &FrameState::rest(),
-        &view,
-        [256, 256],
-    )
-    .expect("prepare");
+    let drawn = r
+        .prepare(&gpu.device, &gpu.queue, &mut encoder, frame, view, [256, 256])
+        .expect("prepare");
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: None,
@@ -1009,7 +1099,33 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
         .get_mapped_range()
         .expect("mapped")
         .to_vec();
-    let foreign = RgbaImage::from_raw(256, 256, pixels).expect("image");
+    (drawn, RgbaImage::from_raw(256, 256, pixels).expect("image"))
+}
+
+/// A pass like the app's on a software renderer: not sRGB, one sample.
+fn foreign_format() -> TargetFormat {
+    TargetFormat {
+        color: wgpu::TextureFormat::Rgba8Unorm,
+        depth: wgpu::TextureFormat::Depth24Plus,
+        samples: 1,
+    }
+}
+
+#[test]
+fn a_foreign_non_srgb_pass_gets_the_same_picture() {
+    // The app paints into egui's pass: another format (not sRGB), another sample count. The
+    // renderer draws into its own attachments and copies the face into the pass it does not
+    // own, encoding sRGB in its shader.
+    let f = fixture();
+    let gpu = f.gpu.clone();
+    let head = f.head.clone();
+    let look = f.look.clone();
+    drop(f);
+    let mut r = Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone())
+        .expect("renderer");
+    r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
+    let view = View::new(Camera::framing(&head, CameraPreset::Front, &look.cameras));
+    let (_, foreign) = paint_into(&mut r, &gpu, foreign_format(), &FrameState::rest(), &view);
 
     let (mut own, _) = Renderer::offscreen(&gpu, look, &head).expect("renderer");
     let mut target = OffscreenTarget::new(&gpu.device, 256, 256).expect("target");
@@ -1017,8 +1133,42 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
         .render_image(&gpu, &mut target, &FrameState::rest(), &view)
         .expect("render");
     let d = image_difference(&foreign, &ours, 24).expect("same size");
-    // Only the edges differ (no MSAA in the foreign pass) and a little rounding.
-    assert!(d.mean_abs < 2.0 && d.differing_fraction < 0.03, "{d:?}");
+    // The same antialiased picture, up to rounding.
+    assert!(d.mean_abs < 1.0 && d.differing_fraction < 0.005, "{d:?}");
+}
+
+#[test]
+fn a_repaint_for_the_panels_shows_the_face_without_drawing_it_again() {
+    // The app paints its window again when only a panel changed: the face is not drawn
+    // again, but shown as it was; a new frame, view or tier draws it anew.
+    let f = fixture();
+    let gpu = f.gpu.clone();
+    let head = f.head.clone();
+    let look = f.look.clone();
+    drop(f);
+    let mut r = Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone())
+        .expect("renderer");
+    r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
+    let fast = look.quality.tier("fast").expect("fast").clone();
+    r.set_quality(&gpu.device, &fast).expect("fast");
+    let view = View::new(Camera::framing(&head, CameraPreset::Front, &look.cameras));
+    let rest = FrameState::rest();
+    let (drawn, first) = paint_into(&mut r, &gpu, foreign_format(), &rest, &view);
+    assert!(drawn, "the first frame draws the face");
+    let (drawn, again) = paint_into(&mut r, &gpu, foreign_format(), &rest, &view);
+    assert!(!drawn, "the same frame is not drawn again");
+    let d = image_difference(&first, &again, 0).expect("same size");
+    assert_eq!(d.max_abs, 0, "the face shown again is the face drawn");
+    // Not the red the pass was cleared to: the face image covers the viewport.
+    assert!(again.pixels().all(|p| !(p.0[0] > 200 && p.0[1] < 40 && p.0[2] < 40)));
+    let looking = rest.clone().with_gaze(0.3, 0.0);
+    let (drawn, moved) = paint_into(&mut r, &gpu, foreign_format(), &looking, &view);
+    assert!(drawn, "a new frame is drawn");
+    assert!(image_difference(&first, &moved, 8).expect("size").max_abs > 8);
+    let balanced = look.quality.tier("balanced").expect("balanced").clone();
+    r.set_quality(&gpu.device, &balanced).expect("balanced");
+    let (drawn, _) = paint_into(&mut r, &gpu, foreign_format(), &looking, &view);
+    assert!(drawn, "another tier draws anew");
 }
 
 #[test]

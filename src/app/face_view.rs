@@ -3,11 +3,15 @@
 //!
 //! The [`Renderer`] lives in egui-wgpu's callback resources (inserted once by
 //! [`install_renderer`]); each frame the UI builds a [`FaceCallback`] holding that frame's
-//! [`FrameState`] and [`View`]. Its `prepare` runs [`Renderer::prepare`] (CPU work, uploads, the
-//! shadow pass, into egui's command encoder) and its `paint` runs [`Renderer::paint`] into the
-//! pass egui is drawing, whose viewport egui-wgpu has set to the callback's rectangle.
+//! [`FrameState`], [`View`] and quality tier. Its `prepare` switches the renderer to the tier
+//! and runs [`Renderer::prepare`] (CPU work, uploads, the shadow and scene passes into the
+//! face image, in egui's command encoder; nothing when the frame is the one drawn last), and
+//! its `paint` runs [`Renderer::paint`] (the face image, upscaled) into the pass egui is
+//! drawing, whose viewport egui-wgpu has set to the callback's rectangle.
 
-use crate::render::{Camera, CameraPreset, FrameState, HeadMesh, Look, Renderer, View, ViewMode};
+use crate::render::{
+    Camera, CameraPreset, FrameState, HeadMesh, Look, QualityTier, Renderer, View, ViewMode,
+};
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::sync::Mutex;
 
@@ -35,6 +39,8 @@ pub struct FaceCallback {
     pub view: View,
     /// The callback rectangle in pixels.
     pub viewport_px: [u32; 2],
+    /// The quality tier to draw with.
+    pub tier: QualityTier,
 }
 
 impl CallbackTrait for FaceCallback {
@@ -47,14 +53,19 @@ impl CallbackTrait for FaceCallback {
         resources: &mut CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
         if let Some(face) = resources.get_mut::<FaceResources>() {
-            let result = face.renderer.prepare(
-                device,
-                queue,
-                encoder,
-                &self.frame,
-                &self.view,
-                self.viewport_px,
-            );
+            let result = face
+                .renderer
+                .set_quality(device, &self.tier)
+                .and_then(|()| {
+                    face.renderer.prepare(
+                        device,
+                        queue,
+                        encoder,
+                        &self.frame,
+                        &self.view,
+                        self.viewport_px,
+                    )
+                });
             if let Ok(mut e) = face.last_error.lock() {
                 *e = result.err().map(|e| e.to_string());
             }

@@ -1,6 +1,6 @@
 //! The whole app window drawn without a window: egui's frame, the face's paint callback and
 //! egui-wgpu's renderer into an offscreen colour and depth target, the way eframe draws into its
-//! surface. Benchmarks time it; nothing is presented.
+//! surface. Benchmarks time it and tests count its frames; nothing is presented.
 //!
 //! ```no_run
 //! use std::sync::Arc;
@@ -23,10 +23,25 @@
 use super::face_view::install_renderer;
 use super::window::{App, LoadedHead};
 use crate::render::{Gpu, Look, RenderError, Renderer, TargetFormat};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// What eframe's surface is on X11 with Mesa: egui-wgpu prefers a non-sRGB format (its
+/// shader then works in gamma space, without a conversion per pixel).
+const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
+
+/// Where the last frame's time went.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameTimes {
+    /// The app's `ui` (egui's layout and the app's own work, the face's CPU side included).
+    pub ui: Duration,
+    /// Tessellating egui's shapes.
+    pub tessellate: Duration,
+    /// Uploads, the paint callbacks' `prepare` and recording the pass.
+    pub record: Duration,
+    /// Waiting for the GPU (on a software renderer, the rasterising itself).
+    pub gpu: Duration,
+}
 
 /// The app, an egui context and an offscreen target standing in for the window's surface.
 pub struct HeadlessWindow {
@@ -39,6 +54,12 @@ pub struct HeadlessWindow {
     depth: wgpu::TextureView,
     size_px: [u32; 2],
     start: Instant,
+    repaint_after: Option<Duration>,
+    times: FrameTimes,
+    /// Input for the next frame.
+    events: Vec<egui::Event>,
+    /// Where the pointer holds the face, while dragging.
+    drag: Option<egui::Pos2>,
 }
 
 impl HeadlessWindow {
@@ -69,11 +90,16 @@ impl HeadlessWindow {
             egui_wgpu::RendererOptions {
                 msaa_samples: 1,
                 depth_stencil_format: Some(DEPTH),
-                ..egui_wgpu::RendererOptions::PREDICTABLE
+                // As the app sets eframe up (see `app::run`).
+                dithering: super::DITHERING,
+                predictable_texture_filtering: false,
             },
         );
         install_renderer(&mut egui.callback_resources, renderer);
         app.set_look(look);
+        app.set_software_renderer(crate::render::is_software_adapter(
+            &gpu.adapter.get_info(),
+        ));
         app.attach_head(
             head,
             Some((&gpu.device, &gpu.queue, &mut egui.callback_resources)),
@@ -110,7 +136,51 @@ impl HeadlessWindow {
             depth,
             size_px,
             start: Instant::now(),
+            repaint_after: Some(Duration::ZERO),
+            times: FrameTimes::default(),
+            events: Vec::new(),
+            drag: None,
         })
+    }
+
+    /// Where the last frame's time went.
+    pub fn times(&self) -> FrameTimes {
+        self.times
+    }
+
+    /// Moves the pointer to `pos` (points) in the next frame, pressing nothing.
+    pub fn move_pointer(&mut self, pos: egui::Pos2) {
+        self.events.push(egui::Event::PointerMoved(pos));
+    }
+
+    /// Drags across the face by `dx` points in the next frame, as a user orbiting the camera
+    /// does (the first call presses the button in the face's area, between the side panels).
+    pub fn orbit_face(&mut self, dx: f32) {
+        let settings = &self.app.settings().window;
+        let left = settings.emotion_panel_width;
+        let right = self.size_px[0] as f32 - settings.expert_panel_width;
+        let at = match self.drag {
+            Some(p) => p + egui::vec2(dx, 0.0),
+            None => {
+                let p = egui::pos2(0.5 * (left + right), 0.4 * self.size_px[1] as f32);
+                self.events.push(egui::Event::PointerMoved(p));
+                self.events.push(egui::Event::PointerButton {
+                    pos: p,
+                    button: egui::PointerButton::Primary,
+                    pressed: true,
+                    modifiers: egui::Modifiers::NONE,
+                });
+                p + egui::vec2(dx, 0.0)
+            }
+        };
+        self.events.push(egui::Event::PointerMoved(at));
+        self.drag = Some(at);
+    }
+
+    /// When the last frame asked for the next one: `Some(Duration::ZERO)` at once, `None`
+    /// not at all (only input would wake a real window), otherwise after that long.
+    pub fn repaint_after(&self) -> Option<Duration> {
+        self.repaint_after
     }
 
     /// Runs and draws one whole frame and waits until the GPU has finished it.
@@ -119,10 +189,18 @@ impl HeadlessWindow {
         let raw = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
             time: Some(self.start.elapsed().as_secs_f64()),
+            events: std::mem::take(&mut self.events),
             ..Default::default()
         };
         let app = &mut self.app;
+        let t0 = Instant::now();
         let out = self.ctx.run_ui(raw, |ui| app.ui(ui));
+        let t1 = Instant::now();
+        self.repaint_after = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay)
+            .filter(|d| *d < Duration::from_secs(3600));
         let device = &self.gpu.device;
         let queue = &self.gpu.queue;
         for (id, deltas) in &out.textures_delta.set {
@@ -131,6 +209,7 @@ impl HeadlessWindow {
             }
         }
         let prims = self.ctx.tessellate(out.shapes, out.pixels_per_point);
+        let t2 = Instant::now();
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: self.size_px,
             pixels_per_point: out.pixels_per_point,
@@ -171,6 +250,7 @@ impl HeadlessWindow {
             self.egui.render(&mut pass, &prims, &screen);
         }
         queue.submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
+        let t3 = Instant::now();
         device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,
@@ -186,6 +266,12 @@ impl HeadlessWindow {
                 message: e.to_string(),
             });
         }
+        self.times = FrameTimes {
+            ui: t1 - t0,
+            tessellate: t2 - t1,
+            record: t3 - t2,
+            gpu: t3.elapsed(),
+        };
         for id in &out.textures_delta.free {
             self.egui.free_texture(id);
         }

@@ -22,6 +22,7 @@
 
 pub mod face_view;
 pub mod headless;
+pub mod quality;
 pub mod record;
 pub mod settings;
 pub mod sim_thread;
@@ -80,7 +81,15 @@ pub struct AppOptions {
     pub emotion: Option<String>,
     /// Write a PNG of the whole window once the face has settled, then quit.
     pub screenshot: Option<PathBuf>,
+    /// The quality (auto or a tier); `None` takes `[render] quality` of the user's
+    /// configuration file, else of `assets/app.toml`.
+    pub quality: Option<crate::render::QualityChoice>,
 }
+
+/// Whether egui dithers its colours. Its panels are flat colours that do not band, and a
+/// software renderer pays for the noise at every pixel of the window; the face's gradients are
+/// the renderer's own.
+pub(crate) const DITHERING: bool = false;
 
 /// The mass-spring simulation of [`crate::face::sim`] behind the thread's [`FaceStepper`] seam:
 /// one [`Simulator`] and the [`FaceState`] it steps.
@@ -143,26 +152,40 @@ fn adapter_rank(t: wgpu::DeviceType) -> u8 {
     }
 }
 
-/// The best adapter on the backends in use, described, and whether it is a software renderer.
-fn probe_adapter(backends: wgpu::Backends) -> Result<(String, bool), AppError> {
+/// Whether there is any adapter on the backends in use.
+fn probe_adapter(backends: wgpu::Backends) -> Result<(), AppError> {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
     desc.backends = backends;
     let instance = wgpu::Instance::new(desc);
     let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-    let best = adapters
-        .iter()
-        .map(|a| a.get_info())
-        .min_by_key(|i| adapter_rank(i.device_type))
-        .ok_or_else(|| AppError::NoGpu(format!("backends tried: {backends:?}")))?;
-    Ok((
-        format!("{} ({:?}, {:?})", best.name, best.backend, best.device_type),
-        best.device_type == wgpu::DeviceType::Cpu,
-    ))
+    if adapters.is_empty() {
+        return Err(AppError::NoGpu(format!("backends tried: {backends:?}")));
+    }
+    Ok(())
+}
+
+/// The settings with the user's `[render] quality`, and a note when the user's configuration
+/// file could not be used.
+fn settings_with_user_config() -> Result<(Settings, Option<String>), AppError> {
+    let mut settings = Settings::builtin().map_err(|e| AppError::Data(e.to_string()))?;
+    let Some(path) = crate::speech::synth::diphone::config::user_config_path() else {
+        return Ok((settings, None));
+    };
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok((settings, None));
+    };
+    match settings.apply_user_config(&text, &path) {
+        Ok(_) => Ok((settings, None)),
+        Err(e) => Ok((settings, Some(format!("{e}; the built-in settings are used")))),
+    }
 }
 
 /// Opens the window and runs until it is closed.
 pub fn run(options: AppOptions) -> Result<(), AppError> {
-    let settings = Settings::builtin().map_err(|e| AppError::Data(e.to_string()))?;
+    let (mut settings, config_note) = settings_with_user_config()?;
+    if let Some(q) = &options.quality {
+        settings.render.quality = q.to_string();
+    }
     let model =
         crate::emotion::EmotionModel::builtin().map_err(|e| AppError::Data(e.to_string()))?;
     let start_point = match &options.emotion {
@@ -179,9 +202,10 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
     }
     let backends =
         wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY | wgpu::Backends::GL);
-    let (adapter, software) = probe_adapter(backends)?;
-    // MSAA on a GPU; a software renderer gets one sample a pixel, four times less work.
-    let samples: u32 = if software { 1 } else { 4 };
+    probe_adapter(backends)?;
+    // One sample a pixel for egui (it antialiases its own shapes); the face is antialiased in
+    // the renderer's own attachments, as its quality tier says.
+    let samples: u32 = 1;
     let size = options
         .size
         .unwrap_or([settings.window.width, settings.window.height]);
@@ -204,6 +228,7 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
         renderer: eframe::Renderer::Wgpu,
         depth_buffer: 24,
         multisampling: samples as u16,
+        dithering: DITHERING,
         wgpu_options: egui_wgpu::WgpuConfiguration {
             wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(wgpu_setup),
             ..Default::default()
@@ -245,6 +270,11 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
                 Box::new(face_stepper),
             );
             app.set_adapter(format!("{} ({:?})", info.name, info.device_type));
+            app.set_software_renderer(crate::render::is_software_adapter(&info));
+            if let Some(n) = &config_note {
+                eprintln!("note: {n}");
+                app.notice(n.clone());
+            }
             if let Some(p) = start_point {
                 app.start_at(p);
             }
@@ -269,7 +299,6 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
             Ok(Box::new(app))
         }),
     );
-    let _ = adapter;
     if let Err(e) = result {
         let text = e.to_string();
         if text.to_lowercase().contains("adapter") {

@@ -1,8 +1,11 @@
 //! The app's settings (`assets/app.toml`, compiled in): simulation rate, transition time, window
-//! layout.
+//! layout, the quality tier and its governor; the user's configuration file
+//! (`$XDG_CONFIG_HOME/talking-head/config.toml`) may set `[render] quality`.
 
 use super::sim_thread::SimConfig;
+use crate::render::QualityChoice;
 use serde::Deserialize;
+use std::path::Path;
 
 /// The built-in settings file.
 pub const BUILTIN_SETTINGS: &str = include_str!("../../assets/app.toml");
@@ -15,6 +18,39 @@ pub struct Settings {
     pub simulation: SimulationSettings,
     /// The window.
     pub window: WindowSettings,
+    /// The face's quality tier and the frame-time governor.
+    pub render: RenderSettings,
+}
+
+/// Table `[render]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSettings {
+    /// `auto` or a tier's name.
+    pub quality: String,
+    /// The frame rate the governor keeps.
+    pub target_fps: f64,
+    /// Share of missed frames in the window that steps down.
+    pub miss_share: f64,
+    /// The window judged, seconds.
+    pub window_s: f64,
+    /// Share of the budget a probe may use to step up.
+    pub headroom: f64,
+    /// Fitting frames before a probe, seconds.
+    pub up_after_s: f64,
+    /// Frames of a probe.
+    pub probe_frames: u32,
+    /// First wait before retrying a tier that had to be left, seconds.
+    pub retry_s: f64,
+    /// Frames not judged after a change, seconds.
+    pub settle_s: f64,
+}
+
+impl RenderSettings {
+    /// The quality asked for.
+    pub fn quality_choice(&self) -> Result<QualityChoice, String> {
+        self.quality.parse().map_err(|e: crate::render::RenderError| e.to_string())
+    }
 }
 
 /// Table `[simulation]`.
@@ -97,7 +133,55 @@ impl Settings {
                 return Err(err(format!("window.{name} = {v} must be 100-10000 points")));
             }
         }
+        let r = &s.render;
+        r.quality_choice().map_err(|e| err(format!("render.quality: {e}")))?;
+        for (name, v, lo, hi) in [
+            ("target_fps", r.target_fps, 1.0, 240.0),
+            ("miss_share", r.miss_share, 0.0, 1.0),
+            ("window_s", r.window_s, 0.1, 60.0),
+            ("headroom", r.headroom, 0.05, 1.0),
+            ("up_after_s", r.up_after_s, 0.1, 600.0),
+            ("retry_s", r.retry_s, 0.0, 3600.0),
+            ("settle_s", r.settle_s, 0.0, 10.0),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(err(format!("render.{name} = {v} is outside {lo}-{hi}")));
+            }
+        }
+        if !(1..=100).contains(&r.probe_frames) {
+            return Err(err(format!(
+                "render.probe_frames = {} is outside 1-100",
+                r.probe_frames
+            )));
+        }
         Ok(s)
+    }
+
+    /// Takes `[render] quality` from a user configuration file's text, if it has one (the
+    /// file's other tables belong to others and are left alone). Returns whether it did.
+    pub fn apply_user_config(&mut self, text: &str, file: &Path) -> Result<bool, SettingsError> {
+        #[derive(Deserialize)]
+        struct UserConfig {
+            render: Option<UserRender>,
+        }
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct UserRender {
+            quality: Option<String>,
+        }
+        let err = |message: String| SettingsError {
+            file: file.display().to_string(),
+            message,
+        };
+        let c: UserConfig = toml::from_str(text).map_err(|e| err(e.to_string()))?;
+        let Some(quality) = c.render.and_then(|r| r.quality) else {
+            return Ok(false);
+        };
+        let choice: QualityChoice = quality
+            .parse()
+            .map_err(|e: crate::render::RenderError| err(format!("[render] quality: {e}")))?;
+        self.render.quality = choice.to_string();
+        Ok(true)
     }
 
     /// The simulation thread's settings.
@@ -123,10 +207,36 @@ mod tests {
     }
 
     #[test]
+    fn the_quality_is_automatic_unless_the_user_config_says_otherwise() {
+        let mut s = Settings::builtin().expect("settings");
+        assert_eq!(s.render.quality_choice(), Ok(QualityChoice::Auto));
+        let file = Path::new("config.toml");
+        let other = "[voices]\ndirs = [\"/x\"]\n";
+        assert_eq!(s.apply_user_config(other, file), Ok(false));
+        let text = "[voices]\ndirs = []\n\n[render]\nquality = \"Balanced\"\n";
+        assert_eq!(s.apply_user_config(text, file), Ok(true));
+        assert_eq!(
+            s.render.quality_choice(),
+            Ok(QualityChoice::Tier("balanced".into()))
+        );
+        let err = s
+            .apply_user_config("[render]\nqualty = \"fast\"\n", file)
+            .expect_err("misspelt");
+        assert!(err.to_string().contains("config.toml"), "{err}");
+        let err = s
+            .apply_user_config("[render]\nquality = \"\"\n", file)
+            .expect_err("empty");
+        assert!(err.to_string().contains("quality"), "{err}");
+    }
+
+    #[test]
     fn bad_settings_name_the_field() {
         let text = BUILTIN_SETTINGS.replace("rate_hz = 40.0", "rate_hz = 0.0");
         let err = Settings::from_toml(&text, "x.toml").expect_err("zero rate");
         assert!(err.to_string().contains("rate_hz = 0"), "{err}");
+        let text = BUILTIN_SETTINGS.replace("target_fps = 30.0", "target_fps = 0.0");
+        let err = Settings::from_toml(&text, "x.toml").expect_err("zero fps");
+        assert!(err.to_string().contains("render.target_fps"), "{err}");
         let err = Settings::from_toml("[simulation]\nrate = 3", "x.toml").expect_err("unknown");
         assert!(err.to_string().starts_with("x.toml:"), "{err}");
     }

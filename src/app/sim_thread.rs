@@ -375,6 +375,8 @@ pub struct SimThread {
     inputs: Arc<Inputs>,
     clock: Arc<dyn Clock>,
     config: SimConfig,
+    /// The clock's time at the start of the schedule: step n is due n·dt later.
+    started: Duration,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -472,8 +474,15 @@ impl SimThread {
             inputs,
             clock,
             config,
+            started: start,
             thread: Some(thread),
         })
+    }
+
+    /// When step `n` is due on the thread's clock (it is published soon after).
+    pub fn step_due(&self, n: u64) -> Duration {
+        let dt_ns = self.config.dt().as_nanos() as u64;
+        self.started + Duration::from_nanos(dt_ns.saturating_mul(n))
     }
 
     /// A sender for the speech worker: it may wait (the thread drains the channel every step),

@@ -4,6 +4,7 @@
 //! whole window and runs in egui_kittest too (without a GPU the face area says so).
 
 use super::face_view::{view_mode, CameraControl, FaceCallback, FaceResources};
+use super::quality::{FaceQuality, Step};
 use super::record::{default_output_folder, next_output, RecordJob, RecordRequest, RecordStatus};
 use super::settings::Settings;
 use super::sim_thread::{Clock, FaceStepper, Published, SimCommand, SimConfig, SimThread};
@@ -14,7 +15,8 @@ use crate::emotion::{Blend, EmotionModel, EmotionPoint};
 use crate::face::HeadModel;
 use crate::record::pipeline::RecordSettings;
 use crate::render::{
-    face_adapter, CameraPreset, FrameState, HeadMesh, Look, PreparedHead, RegionTint, View,
+    face_adapter, Camera, CameraPreset, FrameState, HeadMesh, Look, PreparedHead, QualityChoice,
+    RegionTint, View, ViewMode,
 };
 use crate::speech::voice::{VoiceProsody, DEFAULT_VOICE};
 use crate::ui::{EmotionPanel, ExpertPanel};
@@ -22,7 +24,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, TryRecvError};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The head, ready for the simulation and the renderer (made on the "head-load" thread).
 pub struct LoadedHead {
@@ -73,15 +75,20 @@ struct ScreenshotState {
 /// Frame timing for the status line.
 #[derive(Debug, Clone, Copy, Default)]
 struct FrameTimer {
-    last: Option<Instant>,
+    last: Option<Duration>,
     mean_s: f64,
 }
 
 impl FrameTimer {
-    fn tick(&mut self) {
-        let now = Instant::now();
+    fn tick(&mut self, now: Duration) {
         if let Some(last) = self.last {
-            let dt = now.duration_since(last).as_secs_f64();
+            let dt = now.saturating_sub(last).as_secs_f64();
+            if dt > 1.0 {
+                // The window stood still: start the mean again.
+                self.mean_s = 0.0;
+                self.last = Some(now);
+                return;
+            }
             self.mean_s = if self.mean_s == 0.0 {
                 dt
             } else {
@@ -115,6 +122,32 @@ impl Default for SpeechPanel {
 
 /// Label of the speech text box (for screen readers and tests).
 pub const SPEECH_TEXT_LABEL: &str = "Text to speak";
+
+/// How long after a simulation state is due the window looks for it (it is published a
+/// moment after its step).
+const STATE_MARGIN: Duration = Duration::from_micros(1500);
+
+/// Steps of the blush level (0-1) that draw the face anew: finer than 8-bit colour shows.
+const BLUSH_STEPS: f32 = 1024.0;
+
+/// How often the window looks again while the head loads or a video records.
+const SLOW_POLL: Duration = Duration::from_millis(100);
+
+/// Label of the Quality choice in the status line (for screen readers and tests).
+pub const QUALITY_LABEL: &str = "Quality";
+
+/// What the face was last drawn from: while it stays the same, the window shows the face it
+/// drew (a repaint for a panel does not draw the face again).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FaceKey {
+    /// Counts the simulation states that changed the face.
+    version: u64,
+    camera: Camera,
+    mode: ViewMode,
+    viewport: [u32; 2],
+    tier: usize,
+    blush: u32,
+}
 
 /// The desktop app.
 pub struct App {
@@ -160,6 +193,28 @@ pub struct App {
     pub record_folder: PathBuf,
     record: Option<RecordJob>,
     record_message: Option<String>,
+    /// The quality tier, its governor and the pacing of frames.
+    quality: FaceQuality,
+    /// The face drawn last and what it was drawn from.
+    face: Option<(FaceKey, FrameState)>,
+    /// Frames run and faces drawn anew, since the start.
+    counts: FrameCounts,
+    /// Whether the face moved (or something was busy) in the last frame.
+    animating: bool,
+    /// Keep showing the state shown (see [`App::hold_face`]).
+    hold_face: bool,
+    /// The newest simulation step seen, the face's version (counts the states that changed
+    /// it), and whether the face was moving at the last change.
+    face_state: (u64, u64, bool),
+}
+
+/// How many frames the window ran and how many of them drew the face anew.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FrameCounts {
+    /// Frames (egui passes) run.
+    pub frames: u64,
+    /// Frames that drew the face anew (the others showed the face drawn before).
+    pub faces: u64,
 }
 
 impl App {
@@ -178,6 +233,13 @@ impl App {
             blend: blend.controls,
             rule: emotion.effective_rule(),
         };
+        let look = Look::builtin().ok();
+        let tiers = look.as_ref().map(|l| l.quality.clone()).unwrap_or_default();
+        let mut notices = Vec::new();
+        let (quality, problem) = FaceQuality::new(tiers, &settings.render, false, clock.now());
+        if let Some(p) = problem {
+            notices.push(format!("quality: {p}; using auto"));
+        }
         App {
             model: Arc::new(model),
             emotion,
@@ -190,13 +252,13 @@ impl App {
             make_stepper,
             head: None,
             loading: None,
-            look: Look::builtin().ok(),
+            look,
             head_mesh: None,
             camera: None,
             renderer_ready: false,
             nodes: Vec::new(),
             shown: Published::default(),
-            notices: Vec::new(),
+            notices,
             errors: Vec::new(),
             adapter: String::new(),
             frames: FrameTimer::default(),
@@ -215,6 +277,12 @@ impl App {
             record_folder: default_output_folder(),
             record: None,
             record_message: None,
+            quality,
+            face: None,
+            counts: FrameCounts::default(),
+            animating: true,
+            hold_face: false,
+            face_state: (0, 0, true),
         }
         .with_bodily_signs()
     }
@@ -310,9 +378,43 @@ impl App {
         self.sim.as_mut()
     }
 
-    /// The look (lights, cameras) the face is framed with.
+    /// The look (lights, cameras, quality tiers) the face is framed and drawn with.
     pub fn set_look(&mut self, look: Look) {
+        self.quality.set_look(look.quality.clone(), self.clock.now());
         self.look = Some(look);
+    }
+
+    /// Says whether the window's adapter is a software renderer; on auto quality the tier
+    /// starts from that adapter's (the software tier, or `high` on a GPU).
+    pub fn set_software_renderer(&mut self, software: bool) {
+        self.quality.set_software(software, self.clock.now());
+    }
+
+    /// Chooses the quality: auto (the governor moves the tier with the frame time) or a tier,
+    /// kept as chosen (what the status line's Quality choice does).
+    pub fn set_quality(&mut self, choice: QualityChoice) -> Result<(), String> {
+        self.quality.choose(choice, self.clock.now())
+    }
+
+    /// The quality: the choice and the tier in force.
+    pub fn quality(&self) -> &FaceQuality {
+        &self.quality
+    }
+
+    /// Frames run and faces drawn since the start.
+    pub fn frame_counts(&self) -> FrameCounts {
+        self.counts
+    }
+
+    /// The settings the app runs with.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// While held, the window keeps showing the simulation state it shows now (benchmarks
+    /// measure what a repaint for the panels alone costs).
+    pub fn hold_face(&mut self, hold: bool) {
+        self.hold_face = hold;
     }
 
     /// Builds the head on a "head-load" thread, so the window opens at once.
@@ -687,8 +789,19 @@ impl App {
 
     /// The whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        self.frames.tick();
-        if let Some(sim) = &mut self.sim {
+        let now = self.clock.now();
+        self.frames.tick(now);
+        self.counts.frames += 1;
+        if let Some(step) = self.quality.frame_started(now, self.animating) {
+            let what = match step {
+                Step::Down => "frames were too slow",
+                Step::Up => "there is time to spare",
+            };
+            if let Some(t) = self.quality.tier() {
+                eprintln!("note: quality {} ({what})", t.name);
+            }
+        }
+        if let Some(sim) = self.sim.as_mut().filter(|_| !self.hold_face) {
             self.shown.clone_from(&sim.latest());
         }
         let busy = self.status_ui(ui);
@@ -720,11 +833,35 @@ impl App {
             .show(ui, |ui| self.face_ui(ui))
             .inner;
         self.screenshot_step(ui.ctx(), moving);
+        self.schedule_repaint(ui.ctx(), moving, busy);
+    }
+
+    /// Asks for the next frame: when the next simulation state is due while the face moves
+    /// (the face cannot change before; the window never draws faster than the simulation
+    /// publishes, and the display's own rate caps it too), at once for a probe of the
+    /// governor, now and then while something loads or records, and not at all while nothing
+    /// moves (input wakes the window).
+    fn schedule_repaint(&mut self, ctx: &egui::Context, moving: bool, busy: bool) {
         let recording = self.record.as_ref().is_some_and(|r| r.is_active());
-        if moving || busy || self.is_speaking() || recording {
-            ui.ctx().request_repaint();
-        } else {
-            ui.ctx().request_repaint_after(Duration::from_millis(250));
+        // The simulation has not yet taken the last target sent: the face is about to move.
+        let pending = self.sent.is_some_and(|t| t != self.shown.target);
+        let animate = moving || pending || self.is_speaking();
+        self.animating = animate;
+        let now = self.clock.now();
+        let next_state = match &self.sim {
+            Some(sim) if animate => {
+                let due = sim.step_due(self.shown.current.step + 1) + STATE_MARGIN;
+                // A state overdue by more than a step: look again soon.
+                Some(due.max(now + STATE_MARGIN))
+            }
+            _ if busy || recording => Some(now + SLOW_POLL),
+            _ => None,
+        };
+        let probing = animate && self.quality.probing();
+        match self.quality.pacer.next(now, probing, next_state) {
+            Some(d) if d.is_zero() => ctx.request_repaint(),
+            Some(d) => ctx.request_repaint_after(d),
+            None => {}
         }
     }
 
@@ -767,6 +904,8 @@ impl App {
                         1.0 / self.frames.mean_s
                     ));
                 }
+                ui.separator();
+                self.quality_ui(ui);
                 if !self.adapter.is_empty() {
                     ui.separator();
                     ui.label(&self.adapter);
@@ -782,6 +921,41 @@ impl App {
             });
         });
         loading
+    }
+
+    /// The Quality choice and the tier in force.
+    fn quality_ui(&mut self, ui: &mut egui::Ui) {
+        let label = ui.label(QUALITY_LABEL);
+        let current = self.quality.choice().clone();
+        let mut chosen = current.clone();
+        let names: Vec<(String, String)> = self
+            .quality
+            .look()
+            .tiers
+            .iter()
+            .map(|t| (t.name.clone(), t.summary.clone()))
+            .collect();
+        egui::ComboBox::from_id_salt("quality")
+            .selected_text(current.to_string())
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut chosen, QualityChoice::Auto, "auto")
+                    .on_hover_text(
+                        "the fastest readable tier on a software renderer, high on a GPU; \
+                         stepped down when frames are too slow and up when there is time",
+                    );
+                for (name, summary) in &names {
+                    ui.selectable_value(&mut chosen, QualityChoice::Tier(name.clone()), name)
+                        .on_hover_text(summary);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        if chosen != current {
+            if let Err(e) = self.set_quality(chosen) {
+                self.notice(format!("quality: {e}"));
+            }
+        }
+        ui.label(self.quality.status());
     }
 
     /// The face and its camera. Returns whether the face is still moving.
@@ -815,31 +989,67 @@ impl App {
             target_gap > 1e-4 || step_gap > 1e-5 || skin_gap > 1e-10
         };
         let blushing = self.update_blush();
-        match (&self.head, &self.camera) {
-            (Some(head), Some(camera)) if self.renderer_ready => {
-                let dt = self.sim_config.dt();
-                let (controls, _) = self
-                    .shown
-                    .interpolate(self.clock.now(), dt, &mut self.nodes);
-                match face_adapter::frame(head, &controls, Some(&self.nodes)) {
-                    Ok(mut frame) => {
-                        self.paint_blush(&mut frame);
-                        let ppp = ui.ctx().pixels_per_point();
-                        let px = [
-                            (rect.width() * ppp).round().max(1.0) as u32,
-                            (rect.height() * ppp).round().max(1.0) as u32,
-                        ];
-                        let view = View::new(camera.camera).with_mode(view_mode(self.expert.view));
-                        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
-                            rect,
-                            FaceCallback {
-                                frame,
-                                view,
-                                viewport_px: px,
-                            },
-                        ));
+        // A new state changes the face when it moves, and once more when it has stopped.
+        let (seen, version, was_moving) = self.face_state;
+        if self.shown.current.step != seen {
+            let version = if moving || was_moving {
+                version + 1
+            } else {
+                version
+            };
+            self.face_state = (self.shown.current.step, version, moving);
+        }
+        let tier = self.quality.tier().cloned();
+        match (&self.head, &self.camera, tier) {
+            (Some(head), Some(camera), Some(tier)) if self.renderer_ready => {
+                let ppp = ui.ctx().pixels_per_point();
+                let px = [
+                    (rect.width() * ppp).round().max(1.0) as u32,
+                    (rect.height() * ppp).round().max(1.0) as u32,
+                ];
+                let view = View::new(camera.camera).with_mode(view_mode(self.expert.view));
+                let key = FaceKey {
+                    version: self.face_state.1,
+                    camera: camera.camera,
+                    mode: view.mode,
+                    viewport: px,
+                    tier: self.quality.index(),
+                    // Steps of the blush too small to see do not draw the face again.
+                    blush: (self.blush.level.clamp(0.0, 1.0) * BLUSH_STEPS).round() as u32,
+                };
+                // A probe of the governor draws the face every frame, as a frame costs.
+                let same = !self.quality.probing()
+                    && self.face.as_ref().is_some_and(|(k, _)| *k == key);
+                let frame = if same {
+                    self.face.as_ref().map(|(_, f)| f.clone())
+                } else {
+                    let dt = self.sim_config.dt();
+                    let (controls, _) = self
+                        .shown
+                        .interpolate(self.clock.now(), dt, &mut self.nodes);
+                    match face_adapter::frame(head, &controls, Some(&self.nodes)) {
+                        Ok(mut frame) => {
+                            self.paint_blush(&mut frame);
+                            self.counts.faces += 1;
+                            self.face = Some((key, frame.clone()));
+                            Some(frame)
+                        }
+                        Err(e) => {
+                            self.notice(format!("face: {e}"));
+                            None
+                        }
                     }
-                    Err(e) => self.notice(format!("face: {e}")),
+                };
+                if let Some(frame) = frame {
+                    ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                        rect,
+                        FaceCallback {
+                            frame,
+                            view,
+                            viewport_px: px,
+                            tier,
+                        },
+                    ));
                 }
             }
             _ => {

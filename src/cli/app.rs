@@ -15,6 +15,11 @@ pub struct Args {
     /// Write a PNG of the whole window once the face has settled, then quit (for tests).
     #[arg(long, value_name = "FILE")]
     screenshot: Option<PathBuf>,
+    /// Quality tier: auto (the default: the fastest readable tier on a software renderer,
+    /// high on a GPU, then moved with the frame time), high, balanced or fast (kept as
+    /// chosen). Default: `[render] quality` of the configuration file.
+    #[arg(long, value_name = "TIER")]
+    quality: Option<String>,
 }
 
 /// Parses `WIDTHxHEIGHT` in points.
@@ -28,10 +33,22 @@ fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let size = args.size.as_deref().map(parse_size).transpose()?;
+    let quality = match args.quality.as_deref() {
+        Some(q) => {
+            let choice: talking_head::render::QualityChoice = q.parse()?;
+            // Named before a window opens.
+            talking_head::render::Look::builtin()?
+                .quality
+                .resolve(&choice, false)?;
+            Some(choice)
+        }
+        None => None,
+    };
     let options = AppOptions {
         size,
         emotion: args.emotion,
         screenshot: args.screenshot,
+        quality,
     };
     match talking_head::app::run(options) {
         Ok(()) => Ok(()),

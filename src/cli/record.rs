@@ -50,6 +50,11 @@ pub struct Args {
     /// gradient).
     #[arg(long)]
     background: Option<String>,
+    /// Quality tier: high (the full look; the default, since a video is made once and watched
+    /// many times), balanced, fast, or auto (fast on a software renderer, high on a GPU).
+    /// Each tier gives the same frames every time.
+    #[arg(long, default_value = "high", value_name = "TIER")]
+    quality: String,
     /// Seed of the random behaviour (blinks, glances); the same seed gives the same video.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -97,6 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         background,
         voice: args.voice.clone(),
         seed: args.seed,
+        quality: args.quality.parse()?,
         ..RecordSettings::default()
     };
     settings.validate()?;
@@ -170,19 +176,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &|| interrupted.load(Ordering::SeqCst),
     )?;
     let t = report.timing;
-    let busy = (t.simulate + t.render + t.encode).as_secs_f64().max(1e-9);
+    let loop_s = t.frames.as_secs_f64().max(1e-9);
     println!(
-        "wrote {} ({} frames at {} fps, {:.2} s, {}x{}, rendered on {}); time: simulation {:.0} %, rendering {:.0} %, encoding {:.0} %",
+        "wrote {} ({} frames at {} fps, {:.2} s, {}x{}, {} quality, rendered on {}); {:.1} frames rendered a second; busy: simulation {:.1} s, rendering and readback {:.1} s, encoding {:.1} s (overlapping, in {:.1} s)",
         args.out.display(),
         report.frames,
         settings.fps,
         report.audio_s,
         width,
         height,
+        frames.quality(),
         report.adapter,
-        100.0 * t.simulate.as_secs_f64() / busy,
-        100.0 * t.render.as_secs_f64() / busy,
-        100.0 * t.encode.as_secs_f64() / busy,
+        report.frames as f64 / loop_s,
+        t.simulate.as_secs_f64(),
+        t.render.as_secs_f64(),
+        t.encode.as_secs_f64(),
+        loop_s,
     );
     if let Some(n) = note {
         println!("{n}");

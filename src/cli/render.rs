@@ -9,8 +9,8 @@ use std::sync::Arc;
 use talking_head::emotion::{bodily::BodilySigns, BlendRule};
 use talking_head::face::Simulator;
 use talking_head::render::{
-    face_adapter, Camera, CameraPreset, Gpu, GpuOptions, Look, OffscreenTarget, RegionTint,
-    Renderer, View, ViewMode,
+    face_adapter, is_software_adapter, Camera, CameraPreset, Gpu, GpuOptions, Look,
+    OffscreenTarget, QualityChoice, RegionTint, Renderer, View, ViewMode,
 };
 
 /// Arguments of `talking-head render`.
@@ -54,6 +54,10 @@ pub struct Args {
     /// A look file (lights, materials, background) instead of the built-in one.
     #[arg(long, value_name = "FILE")]
     look: Option<PathBuf>,
+    /// Quality tier: high (the full look), balanced, fast, or auto (the adapter's: fast on a
+    /// software renderer, high on a GPU); tiers are defined in the look file.
+    #[arg(long, default_value = "high", value_name = "TIER")]
+    quality: String,
 }
 
 /// Parses `WIDTHxHEIGHT`.
@@ -81,6 +85,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => Look::builtin()?,
     };
+    let quality: QualityChoice = args.quality.parse()?;
+    // An unknown tier is named before anything is simulated.
+    look.quality.resolve(&quality, false)?;
     let emotions = super::emotion_model()?;
     let point = emotions.parse_point(&args.emotion)?;
     let blend = emotions.blend(&point, BlendRule::default());
@@ -101,10 +108,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 
     let gpu = Gpu::new(&GpuOptions::from_env())?;
+    let tier = look
+        .quality
+        .resolve(&quality, is_software_adapter(&gpu.adapter.get_info()))?
+        .clone();
     let (mut renderer, warnings) = Renderer::offscreen(&gpu, look, &head)?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
+    renderer.set_quality(&gpu.device, &tier)?;
     let mut target = OffscreenTarget::new(&gpu.device, width, height)?;
     let mut camera = Camera::framing(&head, preset, &renderer.look().cameras);
     camera.orbit(args.yaw_deg.to_radians(), args.pitch_deg.to_radians());
@@ -114,12 +126,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .save_with_format(&args.png, image::ImageFormat::Png)
         .with_context(|| format!("cannot write {}", args.png.display()))?;
     println!(
-        "wrote {} ({width}x{height}, {} after {:.1} s simulated, {} camera, {} view, rendered on {})",
+        "wrote {} ({width}x{height}, {} after {:.1} s simulated, {} camera, {} view, {} quality, rendered on {})",
         args.png.display(),
         args.emotion,
         state.time_s,
         preset.name(),
         args.view,
+        tier.name,
         gpu.describe()
     );
     Ok(())

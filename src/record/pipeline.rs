@@ -23,8 +23,8 @@ use crate::emotion::bodily::{BlushFollower, BodilySigns, BreathPlan};
 use crate::emotion::{EmotionModel, EmotionPoint};
 use crate::face::{FaceState, HeadModel, Simulator};
 use crate::render::{
-    face_adapter, Camera, CameraPreset, FrameState, Gpu, GpuOptions, Look, OffscreenTarget,
-    RegionTint, Renderer, View,
+    face_adapter, is_software_adapter, Camera, CameraPreset, FrameState, Gpu, GpuOptions, Look,
+    OffscreenTarget, QualityChoice, RegionTint, Renderer, View,
 };
 use crate::speech::document::Document;
 use crate::speech::frontend::sentence_documents;
@@ -63,6 +63,9 @@ pub struct RecordSettings {
     /// Simulated time before the first frame, in which the face settles into its first
     /// expression, seconds.
     pub settle_s: f64,
+    /// The quality tier (default `high`: a video is made once and watched many times); the
+    /// frames are deterministic for a given tier.
+    pub quality: QualityChoice,
 }
 
 impl Default for RecordSettings {
@@ -78,6 +81,7 @@ impl Default for RecordSettings {
             lead_in_ms: 300.0,
             tail_ms: 600.0,
             settle_s: 1.0,
+            quality: QualityChoice::Tier("high".into()),
         }
     }
 }
@@ -103,6 +107,10 @@ impl RecordSettings {
                 self.fps
             )));
         }
+        let look = Look::builtin().map_err(|e| RecordError::Render(e.to_string()))?;
+        look.quality
+            .resolve(&self.quality, false)
+            .map_err(|e| RecordError::BadOption(e.to_string()))?;
         for (name, v, max) in [
             ("lead-in", self.lead_in_ms, 10_000.0),
             ("tail", self.tail_ms, 10_000.0),
@@ -336,8 +344,11 @@ pub struct Timing {
     pub simulate: Duration,
     /// Rendering and reading back frames.
     pub render: Duration,
-    /// Writing frames to the output.
+    /// Writing frames to the output (on its own thread, overlapping the rest).
     pub encode: Duration,
+    /// The whole frame loop, wall clock: simulation, rendering, readback and encoding overlap,
+    /// so this is less than their sum.
+    pub frames: Duration,
 }
 
 /// What a finished recording reports.
@@ -355,17 +366,23 @@ pub struct RecordReport {
     pub adapter: String,
 }
 
-/// The renderer side of a recording, reusable between recordings.
+/// The renderer side of a recording, reusable between recordings. It keeps two offscreen
+/// targets so that frame n + 1 renders while frame n is read back.
 pub struct FrameRenderer {
     gpu: Gpu,
     renderer: Renderer,
-    target: OffscreenTarget,
+    targets: [OffscreenTarget; 2],
+    /// Which target the next frame goes into.
+    next: usize,
+    /// Whether a submitted frame waits in the other target.
+    pending: bool,
     view: View,
     model: Arc<HeadModel>,
 }
 
 impl FrameRenderer {
-    /// A renderer of `settings.width`×`settings.height` frames of `model`.
+    /// A renderer of `settings.width`×`settings.height` frames of `model` at the settings'
+    /// quality tier.
     pub fn new(model: Arc<HeadModel>, settings: &RecordSettings) -> Result<Self, RecordError> {
         let render_err = |e: crate::render::RenderError| RecordError::Render(e.to_string());
         let mut look = Look::builtin().map_err(render_err)?;
@@ -374,16 +391,33 @@ impl FrameRenderer {
             look.background.bottom_srgb = bg;
             look.background.vignette = 0.0;
         }
+        // An unknown tier is named before the GPU is opened.
+        look.quality
+            .resolve(&settings.quality, false)
+            .map_err(|e| RecordError::BadOption(e.to_string()))?;
         let head = face_adapter::head_mesh(&model);
         let gpu = Gpu::new(&GpuOptions::from_env()).map_err(render_err)?;
-        let (renderer, _warnings) = Renderer::offscreen(&gpu, look, &head).map_err(render_err)?;
-        let target = OffscreenTarget::new(&gpu.device, settings.width, settings.height)
+        let tier = look
+            .quality
+            .resolve(&settings.quality, is_software_adapter(&gpu.adapter.get_info()))
+            .map_err(render_err)?
+            .clone();
+        let (mut renderer, _warnings) =
+            Renderer::offscreen(&gpu, look, &head).map_err(render_err)?;
+        renderer
+            .set_quality(&gpu.device, &tier)
             .map_err(render_err)?;
+        let target = || {
+            OffscreenTarget::new(&gpu.device, settings.width, settings.height).map_err(render_err)
+        };
+        let targets = [target()?, target()?];
         let camera = Camera::framing(&head, settings.camera, &renderer.look().cameras);
         Ok(Self {
             gpu,
             renderer,
-            target,
+            targets,
+            next: 0,
+            pending: false,
             view: View::new(camera),
             model,
         })
@@ -392,6 +426,11 @@ impl FrameRenderer {
     /// The adapter, in words.
     pub fn describe(&self) -> String {
         self.gpu.describe()
+    }
+
+    /// The quality tier the frames are drawn with.
+    pub fn quality(&self) -> &str {
+        &self.renderer.quality().name
     }
 
     /// The draw state of a simulation state with a blush level.
@@ -414,27 +453,78 @@ impl FrameRenderer {
         Ok(f)
     }
 
-    /// Renders one frame to RGBA8.
+    /// Renders one frame to RGBA8 and waits for it (a frame submitted with
+    /// [`FrameRenderer::submit`] and not yet read is read first and dropped).
     pub fn render(&mut self, frame: &FrameState) -> Result<Vec<u8>, RecordError> {
-        let image = self
-            .renderer
-            .render_image(&self.gpu, &mut self.target, frame, &self.view)
+        let mut out = Vec::new();
+        self.submit(frame, None)?;
+        self.finish(&mut out)?;
+        Ok(out)
+    }
+
+    /// Submits `frame` for rendering without waiting for it; when an earlier frame was
+    /// submitted, reads that one back into `previous` (tightly packed RGBA8) while this one
+    /// renders. Returns whether `previous` was filled.
+    pub fn submit(
+        &mut self,
+        frame: &FrameState,
+        previous: Option<&mut Vec<u8>>,
+    ) -> Result<bool, RecordError> {
+        let render_err = |e: crate::render::RenderError| RecordError::Render(e.to_string());
+        let k = self.next;
+        self.renderer
+            .submit_image(&self.gpu, &mut self.targets[k], frame, &self.view)
+            .map_err(render_err)?;
+        self.next = 1 - k;
+        let had = std::mem::replace(&mut self.pending, true);
+        if !had {
+            return Ok(false);
+        }
+        match previous {
+            Some(out) => {
+                self.targets[1 - k]
+                    .read_into(&self.gpu.device, out)
+                    .map_err(render_err)?;
+                Ok(true)
+            }
+            None => {
+                let mut scratch = Vec::new();
+                self.targets[1 - k]
+                    .read_into(&self.gpu.device, &mut scratch)
+                    .map_err(render_err)?;
+                Ok(false)
+            }
+        }
+    }
+
+    /// Reads back the last frame submitted into `out`. Returns whether there was one.
+    pub fn finish(&mut self, out: &mut Vec<u8>) -> Result<bool, RecordError> {
+        if !std::mem::replace(&mut self.pending, false) {
+            return Ok(false);
+        }
+        let last = 1 - self.next;
+        self.targets[last]
+            .read_into(&self.gpu.device, out)
             .map_err(|e| RecordError::Render(e.to_string()))?;
-        Ok(image.into_raw())
+        Ok(true)
     }
 }
 
 /// Renders a planned recording into `sink`. `cancel` is polled between frames: when it
 /// returns true the recording stops with [`RecordError::Cancelled`] and the sink, dropped
 /// unfinished, removes its partial output.
+///
+/// The stages overlap: while frame n + 1 is simulated and renders, frame n is read back, and
+/// an "encode" thread writes the frames before it to the output, so the slowest stage sets the
+/// pace. The frames themselves do not depend on the overlap.
 pub fn render_plan(
     plan: &Plan,
     settings: &RecordSettings,
     sim: &mut Simulator,
     frames_out: &mut FrameRenderer,
-    mut sink: Sink,
+    sink: Sink,
     progress: &mut Progress,
-    cancel: &dyn Fn() -> bool,
+    cancel: &(dyn Fn() -> bool + Sync),
 ) -> Result<(RecordReport, Option<String>), RecordError> {
     let mut timing = Timing::default();
     let frames = plan.frame_count(settings.fps);
@@ -468,46 +558,100 @@ pub fn render_plan(
         rules,
     );
     timing.simulate += t0.elapsed();
-    for i in 0..frames {
+
+    let loop_start = Instant::now();
+    // Frames read back go to the encode thread through a short queue; emptied buffers come
+    // back to be filled again.
+    let (to_encoder, frames_in) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
+    let (recycle, buffers) = std::sync::mpsc::channel::<Vec<u8>>();
+    let result = std::thread::scope(|scope| -> Result<Option<String>, RecordError> {
+        let encoder = std::thread::Builder::new()
+            .name("encode".into())
+            .spawn_scoped(scope, move || -> (Result<Sink, RecordError>, Duration) {
+                let mut sink = sink;
+                let mut busy = Duration::ZERO;
+                for rgba in frames_in {
+                    let t0 = Instant::now();
+                    // An interrupt reaches ffmpeg too (the terminal signals the whole process
+                    // group), so a failed write after a cancel is the cancel, not an encoder
+                    // fault.
+                    if let Err(e) = sink.push_frame(&rgba) {
+                        let e = if cancel() { RecordError::Cancelled } else { e };
+                        return (Err(e), busy);
+                    }
+                    busy += t0.elapsed();
+                    let _ = recycle.send(rgba);
+                }
+                (Ok(sink), busy)
+            })
+            .map_err(|e| RecordError::Render(format!("cannot start the encode thread: {e}")))?;
+        let send = |rgba: Vec<u8>| -> bool { to_encoder.send(rgba).is_ok() };
+        let mut produced = || -> Result<(), RecordError> {
+            for i in 0..frames {
+                if cancel() {
+                    return Err(RecordError::Cancelled);
+                }
+                let ft = frame_time(i, settings.fps);
+                let t0 = Instant::now();
+                while k < ft.step {
+                    k += 1;
+                    cur = nxt.clone();
+                    blush_cur = blush_nxt;
+                    let t = k as f64 * step_ms;
+                    sim.step(&mut nxt, &plan.sim_controls_at(t, settings.settle_s));
+                    blush_nxt = blush.update(
+                        plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
+                        SIM_STEP_S as f32,
+                        rules,
+                    );
+                }
+                timing.simulate += t0.elapsed();
+                let t0 = Instant::now();
+                let a = frames_out.frame_state(&cur, blush_cur, plan.signs())?;
+                let b = frames_out.frame_state(&nxt, blush_nxt, plan.signs())?;
+                let f = FrameState::interpolate(&a, &b, ft.alpha);
+                let mut previous = buffers.try_recv().unwrap_or_default();
+                let filled = frames_out.submit(&f, Some(&mut previous))?;
+                timing.render += t0.elapsed();
+                if filled {
+                    if !send(previous) {
+                        // The encode thread stopped: its error is reported below.
+                        return Ok(());
+                    }
+                    progress.update(i);
+                }
+            }
+            let t0 = Instant::now();
+            let mut last = buffers.try_recv().unwrap_or_default();
+            if frames_out.finish(&mut last)? {
+                timing.render += t0.elapsed();
+                if send(last) {
+                    progress.update(frames);
+                }
+            }
+            Ok(())
+        };
+        let produced = produced();
+        drop(to_encoder);
+        let (sink, busy) = encoder
+            .join()
+            .map_err(|_| RecordError::Render("the encode thread panicked".into()))?;
+        timing.encode += busy;
+        // A failure of the producer comes first (it may be the cancel that made the encoder
+        // fail); the encoder's own failure next.
+        produced?;
+        let sink = sink?;
+        progress.finish();
         if cancel() {
             return Err(RecordError::Cancelled);
         }
-        let ft = frame_time(i, settings.fps);
         let t0 = Instant::now();
-        while k < ft.step {
-            k += 1;
-            cur = nxt.clone();
-            blush_cur = blush_nxt;
-            let t = k as f64 * step_ms;
-            sim.step(&mut nxt, &plan.sim_controls_at(t, settings.settle_s));
-            blush_nxt = blush.update(
-                plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
-                SIM_STEP_S as f32,
-                rules,
-            );
-        }
-        timing.simulate += t0.elapsed();
-        let t0 = Instant::now();
-        let a = frames_out.frame_state(&cur, blush_cur, plan.signs())?;
-        let b = frames_out.frame_state(&nxt, blush_nxt, plan.signs())?;
-        let f = FrameState::interpolate(&a, &b, ft.alpha);
-        let rgba = frames_out.render(&f)?;
-        timing.render += t0.elapsed();
-        let t0 = Instant::now();
-        // An interrupt reaches ffmpeg too (the terminal signals the whole process group), so a
-        // failed write after a cancel is the cancel, not an encoder fault.
-        sink.push_frame(&rgba)
-            .map_err(|e| if cancel() { RecordError::Cancelled } else { e })?;
+        let note = sink.finish()?;
         timing.encode += t0.elapsed();
-        progress.update(i + 1);
-    }
-    progress.finish();
-    if cancel() {
-        return Err(RecordError::Cancelled);
-    }
-    let t0 = Instant::now();
-    let note = sink.finish()?;
-    timing.encode += t0.elapsed();
+        Ok(note)
+    });
+    timing.frames = loop_start.elapsed();
+    let note = result?;
     Ok((
         RecordReport {
             frames,

@@ -157,6 +157,9 @@ pub struct PreparedHead {
 
 const MM: f32 = 0.001;
 
+/// The caster distance whose penumbra the fixed shadow filter imitates, metres.
+const PCF_CASTER_M: f32 = 0.02;
+
 impl PreparedHead {
     /// Validates the head and prepares it: normals, ambient occlusion and thickness, the skin
     /// textures, line lists, eye centres, material blocks.
@@ -522,6 +525,8 @@ pub struct DrawData {
     pub(crate) muscle_indices: Vec<u32>,
     scratch_positions: Vec<Vec3>,
     scratch_normals: Vec<Vec3>,
+    /// Edge of the shadow map in use (the quality tier's), or `None` for the look's.
+    shadow_map_size: Option<u32>,
 }
 
 impl DrawData {
@@ -541,7 +546,14 @@ impl DrawData {
             muscle_indices: Vec::new(),
             scratch_positions: Vec::new(),
             scratch_normals: Vec::new(),
+            shadow_map_size: None,
         }
+    }
+
+    /// Sets the edge of the shadow map the frames are drawn with (a quality tier's), in
+    /// texels; `None` goes back to the look's `rig.shadow_map_size`.
+    pub fn set_shadow_map_size(&mut self, size: Option<u32>) {
+        self.shadow_map_size = size.map(|s| s.max(1));
     }
 
     /// Prepares one frame: moving vertices (skin normals recomputed from `frame`'s positions),
@@ -666,7 +678,16 @@ impl DrawData {
             );
         }
 
-        self.globals = globals(head, look, frame, view, viewport_px, encode_srgb)?;
+        let shadow_map_size = self.shadow_map_size.unwrap_or(look.rig.shadow_map_size);
+        self.globals = globals(
+            head,
+            look,
+            frame,
+            view,
+            viewport_px,
+            encode_srgb,
+            shadow_map_size,
+        )?;
         self.muscle_vertices.clear();
         self.muscle_indices.clear();
         if view.mode == ViewMode::Muscles {
@@ -712,6 +733,7 @@ fn globals(
     view: &View,
     viewport_px: [u32; 2],
     encode_srgb: bool,
+    shadow_map_size: u32,
 ) -> Result<GlobalsRaw, RenderError> {
     if !frame.world_from_head.is_finite() {
         return Err(RenderError::BadFrame(
@@ -750,6 +772,7 @@ fn globals(
         }
         None => Mat4::IDENTITY,
     };
+    let texel_m = 2.0 * r / shadow_map_size as f32;
     let sky = srgb_to_linear(look.ambient.sky_srgb) * look.ambient.intensity;
     let ground = srgb_to_linear(look.ambient.ground_srgb) * look.ambient.intensity;
     let (mouth_origin, mouth_forward) = match head.mouth {
@@ -797,15 +820,17 @@ fn globals(
             look.exposure,
             if encode_srgb { 1.0 } else { 0.0 },
             look.background.vignette,
-            1.0 / look.rig.shadow_map_size as f32,
+            1.0 / shadow_map_size as f32,
         ],
         viewport: [viewport_px[0] as f32, viewport_px[1] as f32, mode, 0.0],
-        // The shadow map's depth range and texel in metres, and how soft the shadows are.
+        // The shadow map's depth range and texel in metres, how soft the shadows are, and the
+        // spacing of the fixed filter's taps: its penumbra is about that of a caster 2 cm away
+        // (a lid over the eye, the nose's wing over the cheek).
         shadow_params: [
             r * 4.0,
             look.rig.shadow_softness,
-            2.0 * r / look.rig.shadow_map_size as f32,
-            0.0,
+            texel_m,
+            (PCF_CASTER_M * look.rig.shadow_softness / texel_m / 3.0).clamp(0.5, 4.0),
         ],
     })
 }

@@ -13,6 +13,7 @@
 //! assert!(look.rig.lights[0].shadow);
 //! ```
 
+use super::quality::QualityLook;
 use super::RenderError;
 use glam::Vec3;
 use serde::Deserialize;
@@ -50,6 +51,9 @@ pub struct Look {
     pub mouth: MouthLook,
     /// Debug view colours.
     pub debug: DebugLook,
+    /// Quality tiers (`[quality]`); a look file without them gets the built-in ones.
+    #[serde(default)]
+    pub quality: QualityLook,
 }
 
 /// A vertical gradient with a vignette.
@@ -404,10 +408,13 @@ impl Look {
 
     /// Reads a look file; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Look, RenderError> {
-        let look: Look = toml::from_str(text).map_err(|e| RenderError::BadLook {
+        let mut look: Look = toml::from_str(text).map_err(|e| RenderError::BadLook {
             file: file.to_string(),
             message: e.to_string(),
         })?;
+        if look.quality.tiers.is_empty() && text != BUILTIN_LOOK {
+            look.quality = Look::builtin()?.quality;
+        }
         look.check().map_err(|message| RenderError::BadLook {
             file: file.to_string(),
             message,
@@ -440,6 +447,7 @@ impl Look {
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return Err("exposure must be a positive number".into());
         }
+        self.quality.check()?;
         if !(self.eyes.pupil_radius_mm > 0.0
             && self.eyes.pupil_radius_mm < self.eyes.iris_radius_mm)
         {
@@ -513,6 +521,23 @@ mod tests {
         let text = BUILTIN_LOOK.replace(line, "scatter_mm = -2.0\n");
         let err = Look::from_toml(&text, "mine.toml").expect_err("negative scatter");
         assert!(err.to_string().contains("scatter_mm"), "{err}");
+    }
+
+    #[test]
+    fn a_look_without_quality_tiers_gets_the_builtin_ones() {
+        let builtin = Look::builtin().expect("look");
+        let start = BUILTIN_LOOK.find("[quality]").expect("a [quality] table");
+        let end = BUILTIN_LOOK[start..]
+            .find("\n[debug]")
+            .map(|e| start + e)
+            .expect("[debug] after [quality]");
+        let older = format!("{}{}", &BUILTIN_LOOK[..start], &BUILTIN_LOOK[end..]);
+        assert!(!older.contains("[[quality.tiers]]"));
+        let look = Look::from_toml(&older, "older.toml").expect("older look");
+        assert_eq!(look.quality, builtin.quality);
+        let bad = BUILTIN_LOOK.replace("software = \"fast\"", "software = \"turbo\"");
+        let err = Look::from_toml(&bad, "mine.toml").expect_err("unknown tier");
+        assert!(err.to_string().contains("turbo"), "{err}");
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The wgpu renderer: draws the head (skin, eyes, teeth, tongue, lashes and brows) lit by a
-//! three-point studio rig, with 4× MSAA and sRGB output, into an offscreen image or into a
-//! render pass someone else owns (the app's egui paint callback).
+//! three-point studio rig, with sRGB output, into an offscreen image or into a render pass
+//! someone else owns (the app's egui paint callback), at one of the look's quality tiers
+//! (`high`: 4× MSAA, soft shadows, every shading term; cheaper tiers for software renderers
+//! draw fewer pixels and simpler shading, then upscale).
 //!
 //! Main types:
 //! - [`HeadMesh`] and [`FrameState`]: the renderer's input as plain data (meshes at rest, and
@@ -10,8 +12,10 @@
 //!   [`Renderer::prepare`] uploads one frame and records the shadow pass into a command encoder;
 //!   [`Renderer::paint`] records the draws into a given render pass. Neither knows who owns
 //!   the pass.
-//! - [`OffscreenTarget`] and [`Renderer::render_image`]: an owned MSAA target with readback to
+//! - [`OffscreenTarget`] and [`Renderer::render_image`]: an owned target with readback to
 //!   RGBA8 (sRGB) for images, videos and tests.
+//! - [`QualityTier`] and [`QualityLook`] (`[quality]` in the look file), [`QualityChoice`]
+//!   (auto or a tier) and [`is_software_adapter`], which the automatic choice rests on.
 //! - [`DrawData`]: the CPU side of a frame (per-vertex normals recomputed in parallel from the
 //!   simulated positions, eyelashes carried by the skin, muscle tubes, uniforms), usable without
 //!   a GPU.
@@ -44,7 +48,9 @@ mod gpu;
 mod look;
 mod normals;
 mod offscreen;
+mod pipelines;
 mod procedural;
+pub mod quality;
 mod renderer;
 mod scene;
 pub mod shaders;
@@ -59,6 +65,9 @@ pub use look::{
 pub use normals::VertexNormals;
 pub use offscreen::{image_difference, ImageDifference, OffscreenTarget};
 pub use procedural::{procedural_head, procedural_muscles, ProceduralPose};
+pub use quality::{
+    is_software_adapter, QualityChoice, QualityLook, QualityTier, ShadowTechnique, Upscale,
+};
 pub use renderer::{Renderer, TargetFormat};
 pub use scene::{
     gaze_rotation, Aabb, Attachment, FrameState, HeadMesh, Material, MeshPart, MuscleStrand,

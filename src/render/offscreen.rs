@@ -1,6 +1,6 @@
-//! An offscreen render target owned by the renderer's caller: a 4× MSAA colour attachment
-//! resolved into an RGBA8 sRGB texture, a depth attachment, and a readback buffer, for still
-//! images, video frames and tests. Also the one image comparison used by the golden tests.
+//! An offscreen render target owned by the renderer's caller: an RGBA8 sRGB texture the frame
+//! is resolved (or upscaled) into and a readback buffer, for still images, video frames and
+//! tests. Also the one image comparison used by the golden tests.
 //!
 //! Main items: [`OffscreenTarget`] and [`image_difference`] / [`ImageDifference`].
 //!
@@ -13,7 +13,6 @@
 //! assert_eq!(d.differing_fraction, 1.0 / 16.0);
 //! ```
 
-use super::renderer::TargetFormat;
 use super::RenderError;
 
 /// Where an offscreen frame is drawn and read back from.
@@ -21,16 +20,19 @@ use super::RenderError;
 pub struct OffscreenTarget {
     width: u32,
     height: u32,
-    msaa_view: wgpu::TextureView,
-    resolve: wgpu::Texture,
-    resolve_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
+    /// The submission that last copied a frame into `readback`.
+    submission: Option<wgpu::SubmissionIndex>,
 }
 
 impl OffscreenTarget {
-    /// A target of `width`×`height` pixels in [`TargetFormat::offscreen`].
+    /// The texture's format.
+    pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+    /// A target of `width`×`height` pixels.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Result<Self, RenderError> {
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
@@ -38,42 +40,20 @@ impl OffscreenTarget {
                 "image size {width}x{height} is out of range (1 to {max} pixels a side)"
             )));
         }
-        let f = TargetFormat::offscreen();
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, samples, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let msaa = texture(
-            "offscreen msaa",
-            f.samples,
-            f.color,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let resolve = texture(
-            "offscreen resolve",
-            1,
-            f.color,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let depth = texture(
-            "offscreen depth",
-            f.samples,
-            f.depth,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: Self::FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = (width * 4).div_ceil(align) * align;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
@@ -85,12 +65,11 @@ impl OffscreenTarget {
         Ok(OffscreenTarget {
             width,
             height,
-            msaa_view: msaa.create_view(&Default::default()),
-            resolve_view: resolve.create_view(&Default::default()),
-            resolve,
-            depth_view: depth.create_view(&Default::default()),
+            view: texture.create_view(&Default::default()),
+            texture,
             readback,
             padded_row,
+            submission: None,
         })
     }
 
@@ -104,38 +83,16 @@ impl OffscreenTarget {
         self.height
     }
 
-    /// Begins the main pass on this target (cleared colour and depth).
-    pub fn begin_pass<'e>(&self, encoder: &'e mut wgpu::CommandEncoder) -> wgpu::RenderPass<'e> {
-        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("offscreen"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.msaa_view,
-                depth_slice: None,
-                resolve_target: Some(&self.resolve_view),
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Discard,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        })
+    /// The texture's view, for the renderer's passes.
+    pub(crate) fn view(&self) -> &wgpu::TextureView {
+        &self.view
     }
 
-    /// Records the copy of the resolved image into the readback buffer.
-    pub fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
+    /// Records the copy of the image into the readback buffer.
+    pub(crate) fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &self.resolve,
+                texture: &self.texture,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
@@ -156,22 +113,62 @@ impl OffscreenTarget {
         );
     }
 
-    /// Waits for the copy and returns the image (RGBA8, sRGB-encoded).
-    pub fn read(&self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
+    /// Notes the submission that holds the copy.
+    pub(crate) fn submitted(&mut self, index: wgpu::SubmissionIndex) {
+        self.submission = Some(index);
+    }
+
+    /// Waits for the last frame submitted into this target (not for later work submitted
+    /// elsewhere) and returns its image (RGBA8, sRGB-encoded).
+    pub fn read(&mut self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
+        let mut pixels = Vec::with_capacity((self.width * self.height * 4) as usize);
+        self.read_into(device, &mut pixels)?;
+        image::RgbaImage::from_raw(self.width, self.height, pixels)
+            .ok_or_else(|| RenderError::Readback("the image has the wrong size".into()))
+    }
+
+    /// Like [`OffscreenTarget::read`], into `pixels` (cleared first; tightly packed RGBA8
+    /// rows), so a caller can reuse its buffers.
+    pub fn read_into(
+        &mut self,
+        device: &wgpu::Device,
+        pixels: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        let Some(index) = self.submission.take() else {
+            return Err(RenderError::Readback(
+                "no frame was rendered into this target".into(),
+            ));
+        };
         let slice = self.readback.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
         device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
             .map_err(|e| RenderError::Readback(e.to_string()))?;
-        match rx.recv() {
+        match rx.try_recv() {
             Ok(Ok(())) => {}
             Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
-            Err(_) => return Err(RenderError::Readback("the map callback never ran".into())),
+            Err(_) => {
+                // The mapping is done once its submission is; let the device report it.
+                device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .map_err(|e| RenderError::Readback(e.to_string()))?;
+                match rx.recv() {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
+                    Err(_) => {
+                        return Err(RenderError::Readback("the map callback never ran".into()))
+                    }
+                }
+            }
         }
-        let mut pixels = Vec::with_capacity((self.width * self.height * 4) as usize);
+        pixels.clear();
+        pixels.reserve((self.width * self.height * 4) as usize);
         {
             let view = slice
                 .get_mapped_range()
@@ -181,8 +178,7 @@ impl OffscreenTarget {
             }
         }
         self.readback.unmap();
-        image::RgbaImage::from_raw(self.width, self.height, pixels)
-            .ok_or_else(|| RenderError::Readback("the image has the wrong size".into()))
+        Ok(())
     }
 }
 

@@ -2,25 +2,35 @@
 //! two halves of drawing a frame.
 //!
 //! - [`Renderer::prepare`] runs the CPU side ([`DrawData::update`]), uploads what changed and
-//!   records the key light's shadow pass into the caller's command encoder.
-//! - [`Renderer::paint`] records the frame's draws into a render pass the caller owns: our own
-//!   [`OffscreenTarget`](super::OffscreenTarget) through [`Renderer::render_image`], or the
-//!   app's egui paint callback (whose `prepare` and `paint` map one to one onto these).
+//!   records the frame into the caller's command encoder: the key light's shadow pass and the
+//!   scene, drawn into the renderer's own face image at the quality tier's internal resolution
+//!   and sample count.
+//! - [`Renderer::paint`] records, into a render pass the caller owns (the app's egui paint
+//!   callback), one triangle that brings the face image to the pass's viewport: an exact copy
+//!   at full resolution, otherwise the tier's upscale filter. Painting again without a new
+//!   `prepare` shows the same face without drawing it again (the app does so when only its
+//!   panels changed).
+//! - [`Renderer::render_image`] draws a frame into an [`OffscreenTarget`] and reads it back;
+//!   [`Renderer::submit_image`] only submits it, so that the caller can read frame n while
+//!   frame n + 1 renders (video recording). At full resolution the scene resolves straight
+//!   into the target, with no extra pass.
 //!
-//! Pipelines are built for one [`TargetFormat`] (colour format, depth format, sample count),
-//! which must match the pass `paint` records into. A non-sRGB colour format gets sRGB encoding
-//! in the shaders.
+//! The [`QualityTier`] ([`Renderer::set_quality`]) sets the sample count, the internal
+//! resolution, the shadow technique and the shaders' switches; each tier's pipelines are built
+//! the first time it is used and kept. [`TargetFormat`] (colour format, depth format, sample
+//! count) is that of the pass `paint` records into; a non-sRGB colour format gets sRGB
+//! encoding in the upscale shader.
 //!
 //! In the app, the renderer lives in egui-wgpu's callback resources (it is `Send + Sync`): the
 //! paint callback's `prepare` calls [`Renderer::prepare`] with egui's encoder and the callback
 //! rectangle's size in pixels, its `paint` calls [`Renderer::paint`]. The target format is
 //! eframe's: the surface format, the depth format of its `depth_buffer` bits (24 gives
-//! `Depth24Plus`; a depth buffer is required) and its `multisampling` (1 or 4).
+//! `Depth24Plus`) and its `multisampling` (1 or 4).
 //!
-//! The app draws at display rate between 40 Hz simulation steps: it keeps the last two
-//! simulated frames and hands `prepare` [`FrameState::interpolate`] of them (or
-//! [`FrameState::interpolate_into`] a frame it keeps, so nothing is allocated per frame),
-//! with the fraction of a step that has passed since the newer one.
+//! The app draws between 40 Hz simulation steps: it keeps the last two simulated frames and
+//! hands `prepare` [`FrameState::interpolate`] of them (or [`FrameState::interpolate_into`] a
+//! frame it keeps, so nothing is allocated per frame), with the fraction of a step that has
+//! passed since the newer one.
 //!
 //! ```no_run
 //! use talking_head::render::*;
@@ -29,6 +39,8 @@
 //! let head = procedural_head();
 //! let mut r = Renderer::new(&gpu.device, &gpu.queue, TargetFormat::offscreen(), look.clone())?;
 //! r.set_head(&gpu.device, &gpu.queue, &head)?;
+//! let fast = look.quality.tier("fast").expect("a fast tier").clone();
+//! r.set_quality(&gpu.device, &fast)?;
 //! let view = View::new(Camera::framing(&head, CameraPreset::ThreeQuarter, &look.cameras));
 //! let mut target = OffscreenTarget::new(&gpu.device, 640, 480)?;
 //! let image = r.render_image(&gpu, &mut target, &FrameState::rest(), &view)?;
@@ -36,18 +48,21 @@
 //! # Ok::<(), RenderError>(())
 //! ```
 
-use super::draw::{
-    DrawData, GlobalsRaw, MuscleVertex, PartRaw, PreparedHead, VertexDyn, VertexStatic, View,
-};
+use super::draw::{DrawData, MuscleVertex, PreparedHead, View};
 use super::gpu::Gpu;
 use super::look::Look;
 use super::offscreen::OffscreenTarget;
+use super::pipelines::{
+    shadow_pipeline, upscale_pipeline, Attachments, Layouts, Modules, ScenePipelines,
+    UpscaleRaw, SCENE_COLOR, SCENE_DEPTH, SHADOW_FORMAT,
+};
+use super::quality::{QualityTier, ShadowTechnique, Upscale};
 use super::scene::{FrameState, HeadMesh, Material, ViewMode};
-use super::shaders::Shader;
 use super::RenderError;
+use std::collections::HashMap;
 use wgpu::util::DeviceExt;
 
-/// The formats of the pass the renderer draws into.
+/// The formats of the pass [`Renderer::paint`] draws into.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct TargetFormat {
     /// Colour attachment format.
@@ -59,30 +74,15 @@ pub struct TargetFormat {
 }
 
 impl TargetFormat {
-    /// What [`OffscreenTarget`] uses: RGBA8 sRGB, 32-bit float depth, 4× MSAA.
+    /// A pass like [`OffscreenTarget`]'s: RGBA8 sRGB, 32-bit float depth, one sample (the
+    /// renderer antialiases in its own attachments).
     pub fn offscreen() -> TargetFormat {
         TargetFormat {
             color: wgpu::TextureFormat::Rgba8UnormSrgb,
             depth: wgpu::TextureFormat::Depth32Float,
-            samples: 4,
+            samples: 1,
         }
     }
-}
-
-const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-struct Pipelines {
-    background: wgpu::RenderPipeline,
-    skin: wgpu::RenderPipeline,
-    eye: wgpu::RenderPipeline,
-    teeth: wgpu::RenderPipeline,
-    tongue: wgpu::RenderPipeline,
-    hair: wgpu::RenderPipeline,
-    bone: wgpu::RenderPipeline,
-    line: wgpu::RenderPipeline,
-    depth: wgpu::RenderPipeline,
-    muscle: wgpu::RenderPipeline,
-    shadow: wgpu::RenderPipeline,
 }
 
 struct PartGpu {
@@ -102,7 +102,45 @@ struct HeadGpu {
     prepared: PreparedHead,
     draw: DrawData,
     parts: Vec<PartGpu>,
-    textures: wgpu::BindGroup,
+    textures: SkinTextures,
+}
+
+/// The skin's painted textures and their bind groups, one per anisotropy a tier asked for.
+struct SkinTextures {
+    color: wgpu::TextureView,
+    regions: wgpu::TextureView,
+    binds: HashMap<u16, wgpu::BindGroup>,
+}
+
+impl SkinTextures {
+    /// Makes the bind group whose sampler has `anisotropy`, if not made yet.
+    fn ensure(&mut self, device: &wgpu::Device, layout: &wgpu::BindGroupLayout, anisotropy: u16) {
+        if self.binds.contains_key(&anisotropy) {
+            return;
+        }
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("skin"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            anisotropy_clamp: anisotropy.max(1),
+            ..Default::default()
+        });
+        let bind = bind_group(
+            device,
+            "skin textures",
+            layout,
+            [
+                wgpu::BindingResource::TextureView(&self.color),
+                wgpu::BindingResource::TextureView(&self.regions),
+                wgpu::BindingResource::Sampler(&sampler),
+            ],
+        );
+        self.binds.insert(anisotropy, bind);
+    }
 }
 
 struct MuscleGpu {
@@ -112,21 +150,61 @@ struct MuscleGpu {
     index_capacity: usize,
 }
 
-/// Draws heads. Holds the pipelines for one [`TargetFormat`] and the GPU data of one head.
+/// The key light's shadow map and the bind group that reads it.
+struct ShadowMap {
+    size: u32,
+    view: wgpu::TextureView,
+}
+
+/// The attachments the scene is drawn into: an MSAA colour attachment (with more than one
+/// sample), a depth attachment, and the single-sample face image the upscale pass reads
+/// (when the face is not resolved straight into someone else's texture).
+struct FaceTarget {
+    size: [u32; 2],
+    samples: u32,
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+    image: Option<FaceImage>,
+}
+
+struct FaceImage {
+    view: wgpu::TextureView,
+    bind: wgpu::BindGroup,
+}
+
+/// Where a frame's scene pass resolves to.
+enum Destination<'a> {
+    /// The face image, for the upscale pass.
+    FaceImage,
+    /// Someone else's single-sample texture of the same size (an offscreen target).
+    Texture(&'a wgpu::TextureView),
+}
+
+/// Draws heads. Holds the pipelines of the quality tiers used so far, the face's own
+/// attachments, and the GPU data of one head.
 pub struct Renderer {
     target: TargetFormat,
     look: Look,
+    tier: QualityTier,
+    layouts: Layouts,
+    modules: Modules,
     globals: wgpu::Buffer,
     globals_bind: wgpu::BindGroup,
     shadow_globals_bind: wgpu::BindGroup,
-    part_layout: wgpu::BindGroupLayout,
-    texture_layout: wgpu::BindGroupLayout,
-    shadow_view: wgpu::TextureView,
-    pipelines: Pipelines,
-    /// Double-sided variants of the surface pipelines, for open meshes, made when needed.
-    open_pipelines: std::collections::HashMap<Material, wgpu::RenderPipeline>,
-    main_layout: wgpu::PipelineLayout,
-    modules: std::collections::HashMap<Shader, wgpu::ShaderModule>,
+    shadow_sampler: wgpu::Sampler,
+    shadow: ShadowMap,
+    shadow_pipeline: wgpu::RenderPipeline,
+    /// Scene pipelines by tier name.
+    scenes: HashMap<String, ScenePipelines>,
+    /// Upscale pipelines by destination.
+    upscales: HashMap<Attachments, wgpu::RenderPipeline>,
+    upscale_params: wgpu::Buffer,
+    image_sampler: wgpu::Sampler,
+    face: Option<FaceTarget>,
+    /// The viewport the face image was last drawn for, by [`Renderer::prepare`].
+    prepared_for: Option<[u32; 2]>,
+    /// What it was drawn from.
+    drawn: Option<(FrameState, View)>,
     head: Option<HeadGpu>,
     muscles: Option<MuscleGpu>,
     muscle_index_count: u32,
@@ -137,107 +215,22 @@ impl std::fmt::Debug for Renderer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Renderer")
             .field("target", &self.target)
+            .field("tier", &self.tier.name)
             .field("has_head", &self.head.is_some())
             .finish()
     }
 }
 
-fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(size as u64),
-        },
-        count: None,
-    }
-}
-
-const DYN_ATTRS: [wgpu::VertexAttribute; 2] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-const STATIC_ATTRS: [wgpu::VertexAttribute; 3] =
-    wgpu::vertex_attr_array![2 => Float32x2, 3 => Float32x3, 4 => Float32x3];
-const POSITION_ATTRS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
-const MUSCLE_ATTRS: [wgpu::VertexAttribute; 3] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
-
-/// One vertex buffer of `stride` bytes a vertex.
-fn layout(
-    stride: usize,
-    attributes: &'static [wgpu::VertexAttribute],
-) -> wgpu::VertexBufferLayout<'static> {
-    wgpu::VertexBufferLayout {
-        array_stride: stride as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes,
-    }
-}
-
-fn dyn_layout() -> wgpu::VertexBufferLayout<'static> {
-    layout(std::mem::size_of::<VertexDyn>(), &DYN_ATTRS)
-}
-
-fn static_layout() -> wgpu::VertexBufferLayout<'static> {
-    layout(std::mem::size_of::<VertexStatic>(), &STATIC_ATTRS)
-}
-
-/// The moving buffer, read for positions only (shadow, depth pre-pass, lines).
-fn position_layout() -> wgpu::VertexBufferLayout<'static> {
-    layout(std::mem::size_of::<VertexDyn>(), &POSITION_ATTRS)
-}
-
-fn muscle_layout() -> wgpu::VertexBufferLayout<'static> {
-    layout(std::mem::size_of::<MuscleVertex>(), &MUSCLE_ATTRS)
-}
-
-struct PipelineSpec<'a> {
-    label: &'a str,
-    module: &'a wgpu::ShaderModule,
-    vs: &'a str,
-    fs: Option<&'a str>,
-    layout: &'a wgpu::PipelineLayout,
-    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
-    topology: wgpu::PrimitiveTopology,
-    depth_write: bool,
-    depth_compare: wgpu::CompareFunction,
-    blend: Option<wgpu::BlendState>,
-    write_mask: wgpu::ColorWrites,
-    alpha_to_coverage: bool,
-    cull: Option<wgpu::Face>,
-}
-
-impl<'a> PipelineSpec<'a> {
-    /// An opaque, depth-tested, back-face-culled triangle pipeline.
-    fn opaque(
-        label: &'a str,
-        module: &'a wgpu::ShaderModule,
-        vs: &'a str,
-        fs: &'a str,
-        layout: &'a wgpu::PipelineLayout,
-        buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
-    ) -> Self {
-        PipelineSpec {
-            label,
-            module,
-            vs,
-            fs: Some(fs),
-            layout,
-            buffers,
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            depth_write: true,
-            depth_compare: wgpu::CompareFunction::Less,
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-            alpha_to_coverage: false,
-            cull: Some(wgpu::Face::Back),
-        }
+fn gpu_error(what: &str) -> impl Fn(wgpu::Error) -> RenderError + '_ {
+    move |e| RenderError::Gpu {
+        what: what.into(),
+        message: e.to_string(),
     }
 }
 
 impl Renderer {
-    /// Builds the pipelines for `target` with `look`'s lights and materials.
+    /// Builds the pipelines of the look's best tier (the first of `[quality]`) for drawing the
+    /// face into passes of `target`.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -251,88 +244,21 @@ impl Renderer {
                 target.samples
             )));
         }
+        let tier = look
+            .quality
+            .tiers
+            .first()
+            .cloned()
+            .ok_or_else(|| RenderError::BadArgument("the look has no quality tiers".into()))?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("globals"),
-            entries: &[
-                uniform_entry(0, std::mem::size_of::<GlobalsRaw>()),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                    count: None,
-                },
-            ],
-        });
-        let shadow_globals_layout =
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("shadow globals"),
-                entries: &[uniform_entry(0, std::mem::size_of::<GlobalsRaw>())],
-            });
-        let part_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("part"),
-            entries: &[uniform_entry(0, std::mem::size_of::<PartRaw>())],
-        });
-        let texture_entry = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
-        let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("skin textures"),
-            entries: &[
-                texture_entry(0),
-                texture_entry(1),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
-
+        let layouts = Layouts::new(device);
+        let modules = Modules::new(device);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("globals"),
-            size: std::mem::size_of::<GlobalsRaw>() as u64,
+            size: std::mem::size_of::<super::draw::GlobalsRaw>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let shadow_size = look
-            .rig
-            .shadow_map_size
-            .min(device.limits().max_texture_dimension_2d);
-        let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d {
-                width: shadow_size,
-                height: shadow_size,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SHADOW_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -343,193 +269,67 @@ impl Renderer {
             compare: Some(wgpu::CompareFunction::LessEqual),
             ..Default::default()
         });
-        let globals_bind = bind_group(
-            device,
-            "globals",
-            &globals_layout,
-            [
-                globals.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&shadow_view),
-                wgpu::BindingResource::Sampler(&shadow_sampler),
-            ],
-        );
+        let shadow = shadow_map(device, shadow_size(device, &look, &tier));
+        let globals_bind = globals_bind_group(device, &layouts, &globals, &shadow, &shadow_sampler);
         let shadow_globals_bind = bind_group(
             device,
             "shadow globals",
-            &shadow_globals_layout,
+            &layouts.shadow_globals,
             [globals.as_entire_binding()],
         );
-
-        let main_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("surfaces"),
-            bind_group_layouts: &[
-                Some(&globals_layout),
-                Some(&part_layout),
-                Some(&texture_layout),
-            ],
-            immediate_size: 0,
-        });
-        let globals_only_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("background"),
-            bind_group_layouts: &[Some(&globals_layout)],
-            immediate_size: 0,
-        });
-        let shadow_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow"),
-            bind_group_layouts: &[Some(&shadow_globals_layout), Some(&part_layout)],
-            immediate_size: 0,
-        });
-
-        let module = |s: Shader| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(s.file()),
-                source: wgpu::ShaderSource::Wgsl(s.source().into()),
-            })
+        let shadow_pipeline = shadow_pipeline(device, &modules, &layouts);
+        let mut scenes = HashMap::new();
+        scenes.insert(
+            tier.name.clone(),
+            ScenePipelines::build(device, &modules, &layouts, &tier, &[]),
+        );
+        let window = Attachments {
+            color: target.color,
+            depth: Some(target.depth),
+            samples: target.samples,
         };
-        let background_m = module(Shader::Background);
-        let skin_m = module(Shader::Skin);
-        let eye_m = module(Shader::Eye);
-        let mouth_m = module(Shader::Mouth);
-        let hair_m = module(Shader::Hair);
-        let debug_m = module(Shader::Debug);
-        let shadow_m = module(Shader::Shadow);
-
-        let surface_buffers = [Some(dyn_layout()), Some(static_layout())];
-        let position_buffers = [Some(position_layout())];
-        let muscle_buffers = [Some(muscle_layout())];
-        let surface = |label, module, fs| {
-            PipelineSpec::opaque(
-                label,
-                module,
-                "vs_surface",
-                fs,
-                &main_layout,
-                &surface_buffers,
-            )
-        };
-        let make = |spec: PipelineSpec| pipeline(device, &target, spec);
-        let pipelines = Pipelines {
-            background: make(PipelineSpec {
-                depth_write: false,
-                depth_compare: wgpu::CompareFunction::Always,
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "background",
-                    &background_m,
-                    "vs_background",
-                    "fs_background",
-                    &globals_only_layout,
-                    &[],
-                )
-            }),
-            skin: make(surface("skin", &skin_m, "fs_skin")),
-            eye: make(surface("eye", &eye_m, "fs_eye")),
-            teeth: make(surface("teeth", &mouth_m, "fs_teeth")),
-            tongue: make(surface("tongue", &mouth_m, "fs_tongue")),
-            bone: make(surface("bone", &mouth_m, "fs_bone")),
-            hair: make(PipelineSpec {
-                alpha_to_coverage: target.samples > 1,
-                // Coverage comes from alpha; the picture itself stays opaque.
-                write_mask: wgpu::ColorWrites::COLOR,
-                blend: (target.samples == 1).then_some(wgpu::BlendState::ALPHA_BLENDING),
-                depth_write: target.samples > 1,
-                cull: None,
-                ..surface("hair", &hair_m, "fs_hair")
-            }),
-            line: make(PipelineSpec {
-                topology: wgpu::PrimitiveTopology::LineList,
-                depth_write: false,
-                depth_compare: wgpu::CompareFunction::LessEqual,
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "wireframe",
-                    &debug_m,
-                    "vs_line",
-                    "fs_line",
-                    &main_layout,
-                    &position_buffers,
-                )
-            }),
-            depth: make(PipelineSpec {
-                write_mask: wgpu::ColorWrites::empty(),
-                ..PipelineSpec::opaque(
-                    "depth pre-pass",
-                    &debug_m,
-                    "vs_depth",
-                    "fs_depth",
-                    &main_layout,
-                    &position_buffers,
-                )
-            }),
-            muscle: make(PipelineSpec {
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "muscles",
-                    &debug_m,
-                    "vs_muscle",
-                    "fs_muscle",
-                    &main_layout,
-                    &muscle_buffers,
-                )
-            }),
-            shadow: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("shadow"),
-                layout: Some(&shadow_layout),
-                vertex: wgpu::VertexState {
-                    module: &shadow_m,
-                    entry_point: Some("vs_shadow"),
-                    compilation_options: Default::default(),
-                    buffers: &position_buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    // Closed meshes are wound outward (see `PreparedHead`); their front faces
-                    // are enough to cast the shadow.
-                    cull_mode: Some(wgpu::Face::Back),
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: SHADOW_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState {
-                        constant: 2,
-                        slope_scale: 2.0,
-                        clamp: 0.0,
-                    },
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: None,
-                multiview_mask: None,
-                cache: None,
-            }),
-        };
+        let mut upscales = HashMap::new();
+        upscales.insert(
+            window,
+            upscale_pipeline(device, &modules, &layouts, window),
+        );
+        let upscale_params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("upscale"),
+            size: std::mem::size_of::<UpscaleRaw>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let image_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("face image"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu {
-                what: "the render pipelines".into(),
-                message: e.to_string(),
-            });
+            return Err(gpu_error("the render pipelines")(e));
         }
         Ok(Renderer {
             target,
             look,
+            tier,
+            layouts,
+            modules,
             globals,
             globals_bind,
             shadow_globals_bind,
-            part_layout,
-            texture_layout,
-            shadow_view,
-            pipelines,
-            open_pipelines: std::collections::HashMap::new(),
-            main_layout,
-            modules: [
-                (Shader::Skin, skin_m),
-                (Shader::Eye, eye_m),
-                (Shader::Mouth, mouth_m),
-            ]
-            .into_iter()
-            .collect(),
+            shadow_sampler,
+            shadow,
+            shadow_pipeline,
+            scenes,
+            upscales,
+            upscale_params,
+            image_sampler,
+            face: None,
+            prepared_for: None,
+            drawn: None,
             head: None,
             muscles: None,
             muscle_index_count: 0,
@@ -549,7 +349,7 @@ impl Renderer {
         Ok((r, warnings))
     }
 
-    /// The target format the pipelines were built for.
+    /// The format of the passes [`Renderer::paint`] records into.
     pub fn target(&self) -> TargetFormat {
         self.target
     }
@@ -557,6 +357,66 @@ impl Renderer {
     /// The look in use.
     pub fn look(&self) -> &Look {
         &self.look
+    }
+
+    /// The quality tier frames are drawn with.
+    pub fn quality(&self) -> &QualityTier {
+        &self.tier
+    }
+
+    /// Draws the next frames with `tier`: builds its pipelines the first time (a software
+    /// renderer compiles shaders for a noticeable moment), resizes the shadow map if the tier
+    /// wants another size.
+    pub fn set_quality(
+        &mut self,
+        device: &wgpu::Device,
+        tier: &QualityTier,
+    ) -> Result<(), RenderError> {
+        if *tier == self.tier {
+            return Ok(());
+        }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        if !self.scenes.contains_key(&tier.name) || self.tier.name == tier.name {
+            let open = self.open_materials();
+            let built = ScenePipelines::build(device, &self.modules, &self.layouts, tier, &open);
+            self.scenes.insert(tier.name.clone(), built);
+        }
+        let size = shadow_size(device, &self.look, tier);
+        if size != self.shadow.size {
+            self.shadow = shadow_map(device, size);
+            self.globals_bind = globals_bind_group(
+                device,
+                &self.layouts,
+                &self.globals,
+                &self.shadow,
+                &self.shadow_sampler,
+            );
+        }
+        if let Some(head) = &mut self.head {
+            head.textures
+                .ensure(device, &self.layouts.textures, tier.anisotropy);
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            self.scenes.remove(&tier.name);
+            return Err(gpu_error("the quality tier's pipelines")(e));
+        }
+        self.tier = tier.clone();
+        self.prepared_for = None;
+        Ok(())
+    }
+
+    /// Materials of the head's open (double-sided) parts.
+    fn open_materials(&self) -> Vec<Material> {
+        let mut open: Vec<Material> = self
+            .head
+            .iter()
+            .flat_map(|h| h.parts.iter())
+            .filter(|p| !p.closed)
+            .map(|p| p.material)
+            .collect();
+        open.sort_by_key(|m| *m as u8);
+        open.dedup();
+        open
     }
 
     /// Prepares `head` (bakes light, paints the skin) and uploads it, replacing any previous
@@ -579,7 +439,8 @@ impl Renderer {
         prepared: PreparedHead,
     ) -> Result<Vec<String>, RenderError> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let draw = DrawData::new(&prepared);
+        let mut draw = DrawData::new(&prepared);
+        draw.set_shadow_map_size(Some(self.shadow.size));
         let mut parts = Vec::with_capacity(prepared.parts.len());
         for (i, p) in prepared.parts.iter().enumerate() {
             let init = |label: &str, contents: &[u8], usage| {
@@ -621,7 +482,7 @@ impl Renderer {
             let bind_group = bind_group(
                 device,
                 &p.mesh.name,
-                &self.part_layout,
+                &self.layouts.part,
                 [uniform.as_entire_binding()],
             );
             parts.push(PartGpu {
@@ -637,53 +498,32 @@ impl Renderer {
                 bind_group,
             });
         }
-        for p in prepared.parts.iter().filter(|p| !p.closed) {
-            let m = p.mesh.material;
-            if self.open_pipelines.contains_key(&m) {
-                continue;
-            }
-            let (shader, fs) = match m {
-                Material::Skin => (Shader::Skin, "fs_skin"),
-                Material::Eye => (Shader::Eye, "fs_eye"),
-                Material::Teeth => (Shader::Mouth, "fs_teeth"),
-                Material::Tongue => (Shader::Mouth, "fs_tongue"),
-                Material::Bone => (Shader::Mouth, "fs_bone"),
-                Material::Hair => continue,
-            };
-            if let Some(module) = self.modules.get(&shader) {
-                let buffers = [Some(dyn_layout()), Some(static_layout())];
-                let pl = pipeline(
-                    device,
-                    &self.target,
-                    PipelineSpec {
-                        cull: None,
-                        ..PipelineSpec::opaque(
-                            "double-sided surface",
-                            module,
-                            "vs_surface",
-                            fs,
-                            &self.main_layout,
-                            &buffers,
-                        )
-                    },
-                );
-                self.open_pipelines.insert(m, pl);
-            }
-        }
-        let textures = upload_skin_textures(device, queue, &self.texture_layout, &prepared);
+        let mut textures = upload_skin_textures(device, queue, &prepared);
+        textures.ensure(device, &self.layouts.textures, self.tier.anisotropy);
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu {
-                what: "the head's buffers".into(),
-                message: e.to_string(),
-            });
+            return Err(gpu_error("the head's buffers")(e));
         }
         let warnings = prepared.warnings.clone();
+        let before = self.open_materials();
         self.head = Some(HeadGpu {
             prepared,
             draw,
             parts,
             textures,
         });
+        // Open parts need double-sided pipelines: the tiers built so far are built again.
+        let open = self.open_materials();
+        if open.iter().any(|m| !before.contains(m)) {
+            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+            self.scenes.clear();
+            let built =
+                ScenePipelines::build(device, &self.modules, &self.layouts, &self.tier, &open);
+            self.scenes.insert(self.tier.name.clone(), built);
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(gpu_error("the double-sided pipelines")(e));
+            }
+        }
+        self.prepared_for = None;
         Ok(warnings)
     }
 
@@ -693,7 +533,10 @@ impl Renderer {
     }
 
     /// Prepares one frame for a viewport of `viewport_px` pixels: CPU work, uploads, and the
-    /// shadow pass recorded into `encoder`. Call before [`Renderer::paint`].
+    /// shadow and scene passes (into the face image, at the tier's internal resolution)
+    /// recorded into `encoder`. Call before [`Renderer::paint`]. When `frame`, `view`, the
+    /// viewport and the tier are those of the face image already drawn, nothing is done and
+    /// `paint` shows that image again: returns whether the face was drawn anew.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -702,17 +545,263 @@ impl Renderer {
         frame: &FrameState,
         view: &View,
         viewport_px: [u32; 2],
+    ) -> Result<bool, RenderError> {
+        if self.prepared_for == Some(viewport_px)
+            && self
+                .drawn
+                .as_ref()
+                .is_some_and(|(f, v)| v == view && f == frame)
+        {
+            return Ok(false);
+        }
+        self.prepared_for = None;
+        let size = self.tier.internal_size(viewport_px);
+        self.ensure_face_target(device, size, true);
+        self.record_frame(device, queue, encoder, frame, view, size, Destination::FaceImage)?;
+        self.write_upscale_params(queue, size, viewport_px);
+        self.prepared_for = Some(viewport_px);
+        match &mut self.drawn {
+            Some((f, v)) => {
+                f.clone_from(frame);
+                *v = *view;
+            }
+            None => self.drawn = Some((frame.clone(), *view)),
+        }
+        Ok(true)
+    }
+
+    /// Whether the face image holds a frame drawn by [`Renderer::prepare`] for `viewport_px`
+    /// with the current tier, so that [`Renderer::paint`] can show it again without a new
+    /// `prepare`.
+    pub fn has_face_for(&self, viewport_px: [u32; 2]) -> bool {
+        self.prepared_for == Some(viewport_px)
+    }
+
+    /// Records the face image, brought to the pass's viewport, into `pass` (whose attachments
+    /// must match the renderer's [`TargetFormat`]). Draws nothing before the first
+    /// [`Renderer::prepare`].
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let at = Attachments {
+            color: self.target.color,
+            depth: Some(self.target.depth),
+            samples: self.target.samples,
+        };
+        let (Some(pipeline), Some(image)) = (
+            self.upscales.get(&at),
+            self.face.as_ref().and_then(|f| f.image.as_ref()),
+        ) else {
+            return;
+        };
+        if self.prepared_for.is_none() {
+            return;
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(3, &image.bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Renders one frame into `target` and reads it back as an RGBA8 (sRGB) image.
+    pub fn render_image(
+        &mut self,
+        gpu: &Gpu,
+        target: &mut OffscreenTarget,
+        frame: &FrameState,
+        view: &View,
+    ) -> Result<image::RgbaImage, RenderError> {
+        self.submit_image(gpu, target, frame, view)?;
+        target.read(&gpu.device)
+    }
+
+    /// Renders one frame into `target` and submits it with the copy into its readback buffer,
+    /// without waiting: [`OffscreenTarget::read`] waits for this frame alone, so the next one
+    /// can be submitted into another target first.
+    pub fn submit_image(
+        &mut self,
+        gpu: &Gpu,
+        target: &mut OffscreenTarget,
+        frame: &FrameState,
+        view: &View,
+    ) -> Result<(), RenderError> {
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        let size = [target.width(), target.height()];
+        let internal = self.tier.internal_size(size);
+        if internal == size {
+            self.ensure_face_target(device, size, false);
+            self.record_frame(
+                device,
+                &gpu.queue,
+                &mut encoder,
+                frame,
+                view,
+                size,
+                Destination::Texture(target.view()),
+            )?;
+        } else {
+            self.ensure_face_target(device, internal, true);
+            self.record_frame(
+                device,
+                &gpu.queue,
+                &mut encoder,
+                frame,
+                view,
+                internal,
+                Destination::FaceImage,
+            )?;
+            self.write_upscale_params(&gpu.queue, internal, size);
+            let at = Attachments {
+                color: OffscreenTarget::FORMAT,
+                depth: None,
+                samples: 1,
+            };
+            if !self.upscales.contains_key(&at) {
+                let p = upscale_pipeline(device, &self.modules, &self.layouts, at);
+                self.upscales.insert(at, p);
+            }
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("upscale"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target.view(),
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let (Some(p), Some(image)) = (
+                self.upscales.get(&at),
+                self.face.as_ref().and_then(|f| f.image.as_ref()),
+            ) {
+                pass.set_pipeline(p);
+                pass.set_bind_group(3, &image.bind, &[]);
+                pass.draw(0..3, 0..1);
+            }
+        }
+        // The offscreen path leaves the face image for another frame; the window's `paint`
+        // must not show it.
+        self.prepared_for = None;
+        target.copy_to_readback(&mut encoder);
+        let index = gpu.queue.submit([encoder.finish()]);
+        target.submitted(index);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(gpu_error("the frame")(e));
+        }
+        Ok(())
+    }
+
+    fn write_upscale_params(&self, queue: &wgpu::Queue, source: [u32; 2], dest: [u32; 2]) {
+        let mode = if source == dest {
+            0
+        } else {
+            match self.tier.upscale {
+                Upscale::Bilinear => 1,
+                Upscale::CatmullRom => 2,
+            }
+        };
+        let raw = UpscaleRaw {
+            source_size: [source[0] as f32, source[1] as f32],
+            mode,
+            _pad: 0,
+        };
+        queue.write_buffer(&self.upscale_params, 0, bytemuck::bytes_of(&raw));
+    }
+
+    /// Makes sure the face's attachments have `size`, the tier's sample count, and a face
+    /// image when `with_image`.
+    fn ensure_face_target(&mut self, device: &wgpu::Device, size: [u32; 2], with_image: bool) {
+        let samples = self.tier.msaa;
+        if let Some(f) = &self.face {
+            if f.size == size && f.samples == samples && (f.image.is_some() || !with_image) {
+                return;
+            }
+        }
+        let extent = wgpu::Extent3d {
+            width: size[0],
+            height: size[1],
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, samples, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let msaa = (samples > 1).then(|| {
+            texture(
+                "face msaa",
+                samples,
+                SCENE_COLOR,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&Default::default())
+        });
+        let depth = texture(
+            "face depth",
+            samples,
+            SCENE_DEPTH,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+        .create_view(&Default::default());
+        let image = with_image.then(|| {
+            let view = texture(
+                "face image",
+                1,
+                SCENE_COLOR,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            )
+            .create_view(&Default::default());
+            let bind = bind_group(
+                device,
+                "face image",
+                &self.layouts.upscale,
+                [
+                    wgpu::BindingResource::TextureView(&view),
+                    wgpu::BindingResource::Sampler(&self.image_sampler),
+                    self.upscale_params.as_entire_binding(),
+                ],
+            );
+            FaceImage { view, bind }
+        });
+        self.face = Some(FaceTarget {
+            size,
+            samples,
+            msaa,
+            depth,
+            image,
+        });
+    }
+
+    /// The CPU side, the uploads, and the shadow and scene passes of one frame drawn at `size`.
+    fn record_frame(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &FrameState,
+        view: &View,
+        size: [u32; 2],
+        dest: Destination<'_>,
     ) -> Result<(), RenderError> {
         let head = self.head.as_mut().ok_or(RenderError::NoHead)?;
-        let encode_srgb = !self.target.color.is_srgb();
-        head.draw.update(
-            &head.prepared,
-            &self.look,
-            frame,
-            view,
-            viewport_px,
-            encode_srgb,
-        )?;
+        head.draw.set_shadow_map_size(Some(self.shadow.size));
+        // The scene's attachments are sRGB: the hardware encodes.
+        head.draw
+            .update(&head.prepared, &self.look, frame, view, size, false)?;
         self.mode = view.mode;
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&head.draw.globals));
         for (i, part) in head.parts.iter().enumerate() {
@@ -730,56 +819,111 @@ impl Renderer {
                 head.draw.dirty[i] = false;
             }
         }
-        // Muscle tubes.
-        self.muscle_index_count = 0;
-        if !head.draw.muscle_indices.is_empty() {
-            let nv = head.draw.muscle_vertices.len();
-            let ni = head.draw.muscle_indices.len();
-            let fits = self
-                .muscles
-                .as_ref()
-                .is_some_and(|m| m.vertex_capacity >= nv && m.index_capacity >= ni);
-            if !fits {
-                let cap_v = nv.next_power_of_two();
-                let cap_i = ni.next_power_of_two();
-                self.muscles = Some(MuscleGpu {
-                    vertices: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("muscles"),
-                        size: (cap_v * std::mem::size_of::<MuscleVertex>()) as u64,
-                        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                    indices: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("muscles"),
-                        size: (cap_i * 4) as u64,
-                        usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                    vertex_capacity: cap_v,
-                    index_capacity: cap_i,
-                });
-            }
-            if let Some(m) = &self.muscles {
-                queue.write_buffer(
-                    &m.vertices,
-                    0,
-                    bytemuck::cast_slice(&head.draw.muscle_vertices),
-                );
-                queue.write_buffer(
-                    &m.indices,
-                    0,
-                    bytemuck::cast_slice(&head.draw.muscle_indices),
-                );
-                self.muscle_index_count = ni as u32;
-            }
-        }
+        self.upload_muscles(device, queue);
 
-        // The key light's shadow map.
+        if self.tier.shadow != ShadowTechnique::Baked {
+            self.record_shadow(encoder, view.mode);
+        }
+        let face = self.face.as_ref().ok_or(RenderError::NoHead)?;
+        let single = match &dest {
+            Destination::FaceImage => face.image.as_ref().map(|i| &i.view),
+            Destination::Texture(v) => Some(*v),
+        }
+        .ok_or_else(|| RenderError::BadArgument("the face image is missing".into()))?;
+        let (view_att, resolve) = match &face.msaa {
+            Some(m) => (m, Some(single)),
+            None => (single, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("face"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: view_att,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: if resolve.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &face.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.draw_scene(&mut pass);
+        Ok(())
+    }
+
+    fn upload_muscles(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        self.muscle_index_count = 0;
+        let Some(head) = &self.head else {
+            return;
+        };
+        if head.draw.muscle_indices.is_empty() {
+            return;
+        }
+        let nv = head.draw.muscle_vertices.len();
+        let ni = head.draw.muscle_indices.len();
+        let fits = self
+            .muscles
+            .as_ref()
+            .is_some_and(|m| m.vertex_capacity >= nv && m.index_capacity >= ni);
+        if !fits {
+            let cap_v = nv.next_power_of_two();
+            let cap_i = ni.next_power_of_two();
+            self.muscles = Some(MuscleGpu {
+                vertices: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("muscles"),
+                    size: (cap_v * std::mem::size_of::<MuscleVertex>()) as u64,
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                indices: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("muscles"),
+                    size: (cap_i * 4) as u64,
+                    usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                vertex_capacity: cap_v,
+                index_capacity: cap_i,
+            });
+        }
+        if let Some(m) = &self.muscles {
+            queue.write_buffer(
+                &m.vertices,
+                0,
+                bytemuck::cast_slice(&head.draw.muscle_vertices),
+            );
+            queue.write_buffer(
+                &m.indices,
+                0,
+                bytemuck::cast_slice(&head.draw.muscle_indices),
+            );
+            self.muscle_index_count = ni as u32;
+        }
+    }
+
+    /// The key light's shadow map.
+    fn record_shadow(&self, encoder: &mut wgpu::CommandEncoder, mode: ViewMode) {
+        let Some(head) = &self.head else {
+            return;
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow"),
             color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.shadow_view,
+                view: &self.shadow.view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(1.0),
                     store: wgpu::StoreOp::Store,
@@ -790,10 +934,10 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipelines.shadow);
+        pass.set_pipeline(&self.shadow_pipeline);
         pass.set_bind_group(0, &self.shadow_globals_bind, &[]);
         for part in &head.parts {
-            if !casts_shadow(view.mode, part.material) {
+            if !casts_shadow(mode, part.material) {
                 continue;
             }
             pass.set_bind_group(1, &part.bind_group, &[]);
@@ -801,57 +945,48 @@ impl Renderer {
             pass.set_index_buffer(part.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..part.index_count, 0, 0..1);
         }
-        let _ = device;
-        Ok(())
     }
 
-    /// Records the prepared frame's draws into `pass` (whose attachments must match the
-    /// renderer's [`TargetFormat`]). Draws only the backdrop when no head is set.
-    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let p = &self.pipelines;
+    /// Records the scene's draws (backdrop, head, or a debug view) into the face's pass.
+    fn draw_scene(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let Some(p) = self.scenes.get(&self.tier.name) else {
+            return;
+        };
         pass.set_bind_group(0, &self.globals_bind, &[]);
         pass.set_pipeline(&p.background);
         pass.draw(0..3, 0..1);
         let Some(head) = &self.head else {
             return;
         };
-        pass.set_bind_group(2, &head.textures, &[]);
-        let draw_part =
-            |pass: &mut wgpu::RenderPass<'_>, part: &PartGpu, pipeline: &wgpu::RenderPipeline| {
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(1, &part.bind_group, &[]);
-                pass.set_vertex_buffer(0, part.dynamic.slice(..));
-                pass.set_vertex_buffer(1, part.statics.slice(..));
-                pass.set_index_buffer(part.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..part.index_count, 0, 0..1);
+        let Some(textures) = head.textures.binds.get(&self.tier.anisotropy) else {
+            return;
+        };
+        pass.set_bind_group(2, textures, &[]);
+        let draw_part = |pass: &mut wgpu::RenderPass<'_>, part: &PartGpu| {
+            let Some(pipeline) = p.surface(part.material, part.closed) else {
+                return;
             };
-        let pipeline_of = |part: &PartGpu| {
-            if !part.closed {
-                if let Some(pl) = self.open_pipelines.get(&part.material) {
-                    return pl;
-                }
-            }
-            match part.material {
-                Material::Skin => &p.skin,
-                Material::Eye => &p.eye,
-                Material::Teeth => &p.teeth,
-                Material::Tongue => &p.tongue,
-                Material::Hair => &p.hair,
-                Material::Bone => &p.bone,
-            }
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(1, &part.bind_group, &[]);
+            pass.set_vertex_buffer(0, part.dynamic.slice(..));
+            pass.set_vertex_buffer(1, part.statics.slice(..));
+            pass.set_index_buffer(part.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..part.index_count, 0, 0..1);
         };
         match self.mode {
             ViewMode::Shaded => {
-                // Opaque surfaces first, hair strands last.
+                // Opaque surfaces first, hair strands last (when the tier draws them).
                 for part in head
                     .parts
                     .iter()
                     .filter(|q| !matches!(q.material, Material::Bone | Material::Hair))
                 {
-                    draw_part(pass, part, pipeline_of(part));
+                    draw_part(pass, part);
                 }
-                for part in head.parts.iter().filter(|q| q.material == Material::Hair) {
-                    draw_part(pass, part, &p.hair);
+                if self.tier.lashes {
+                    for part in head.parts.iter().filter(|q| q.material == Material::Hair) {
+                        draw_part(pass, part);
+                    }
                 }
             }
             ViewMode::Wireframe => {
@@ -875,7 +1010,7 @@ impl Renderer {
                 for part in head.parts.iter().filter(|q| {
                     matches!(q.material, Material::Bone | Material::Eye | Material::Teeth)
                 }) {
-                    draw_part(pass, part, pipeline_of(part));
+                    draw_part(pass, part);
                 }
                 if self.mode == ViewMode::Muscles && self.muscle_index_count > 0 {
                     if let Some(m) = &self.muscles {
@@ -892,48 +1027,53 @@ impl Renderer {
             }
         }
     }
+}
 
-    /// Renders one frame into `target` and reads it back as an RGBA8 (sRGB) image.
-    pub fn render_image(
-        &mut self,
-        gpu: &Gpu,
-        target: &mut OffscreenTarget,
-        frame: &FrameState,
-        view: &View,
-    ) -> Result<image::RgbaImage, RenderError> {
-        if self.target != TargetFormat::offscreen() {
-            return Err(RenderError::BadArgument(
-                "this renderer was built for another target format than the offscreen one".into(),
-            ));
-        }
-        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            });
-        self.prepare(
-            &gpu.device,
-            &gpu.queue,
-            &mut encoder,
-            frame,
-            view,
-            [target.width(), target.height()],
-        )?;
-        {
-            let mut pass = target.begin_pass(&mut encoder);
-            self.paint(&mut pass);
-        }
-        target.copy_to_readback(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu {
-                what: "the frame".into(),
-                message: e.to_string(),
-            });
-        }
-        target.read(&gpu.device)
+/// The shadow map's edge for `tier`: its own size, or the look's, within the device's limit.
+fn shadow_size(device: &wgpu::Device, look: &Look, tier: &QualityTier) -> u32 {
+    tier.shadow_map_size
+        .unwrap_or(look.rig.shadow_map_size)
+        .min(device.limits().max_texture_dimension_2d)
+}
+
+fn shadow_map(device: &wgpu::Device, size: u32) -> ShadowMap {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("shadow map"),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: SHADOW_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    ShadowMap {
+        size,
+        view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
     }
+}
+
+fn globals_bind_group(
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    globals: &wgpu::Buffer,
+    shadow: &ShadowMap,
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    bind_group(
+        device,
+        "globals",
+        &layouts.globals,
+        [
+            globals.as_entire_binding(),
+            wgpu::BindingResource::TextureView(&shadow.view),
+            wgpu::BindingResource::Sampler(sampler),
+        ],
+    )
 }
 
 fn casts_shadow(mode: ViewMode, m: Material) -> bool {
@@ -955,82 +1095,18 @@ fn wire_color(look: &Look, m: Material) -> [f32; 4] {
     [c.x * k, c.y * k, c.z * k, 1.0]
 }
 
-fn pipeline(device: &wgpu::Device, target: &TargetFormat, s: PipelineSpec) -> wgpu::RenderPipeline {
-    let targets = [Some(wgpu::ColorTargetState {
-        format: target.color,
-        blend: s.blend,
-        write_mask: s.write_mask,
-    })];
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(s.label),
-        layout: Some(s.layout),
-        vertex: wgpu::VertexState {
-            module: s.module,
-            entry_point: Some(s.vs),
-            compilation_options: Default::default(),
-            buffers: s.buffers,
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: s.topology,
-            // Closed meshes are wound outward (see `PreparedHead`) and drop their back faces;
-            // open ones (hair) draw both sides, and the shaders flip the normal of back faces.
-            cull_mode: s.cull,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: target.depth,
-            depth_write_enabled: Some(s.depth_write),
-            depth_compare: Some(s.depth_compare),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        }),
-        multisample: wgpu::MultisampleState {
-            count: target.samples,
-            mask: !0,
-            alpha_to_coverage_enabled: s.alpha_to_coverage,
-        },
-        fragment: s.fs.map(|fs| wgpu::FragmentState {
-            module: s.module,
-            entry_point: Some(fs),
-            compilation_options: Default::default(),
-            targets: &targets,
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
-
 /// Uploads the painted skin textures with their mip chains.
 fn upload_skin_textures(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    layout: &wgpu::BindGroupLayout,
     prepared: &PreparedHead,
-) -> wgpu::BindGroup {
+) -> SkinTextures {
     let t = prepared.skin_textures();
-    let color = texture_with_mips(device, queue, "skin colour", t.size, &t.color_srgb, true);
-    let regions = texture_with_mips(device, queue, "skin regions", t.size, &t.regions, false);
-    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("skin"),
-        address_mode_u: wgpu::AddressMode::ClampToEdge,
-        address_mode_v: wgpu::AddressMode::ClampToEdge,
-        address_mode_w: wgpu::AddressMode::ClampToEdge,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        anisotropy_clamp: 4,
-        ..Default::default()
-    });
-    bind_group(
-        device,
-        "skin textures",
-        layout,
-        [
-            wgpu::BindingResource::TextureView(&color),
-            wgpu::BindingResource::TextureView(&regions),
-            wgpu::BindingResource::Sampler(&sampler),
-        ],
-    )
+    SkinTextures {
+        color: texture_with_mips(device, queue, "skin colour", t.size, &t.color_srgb, true),
+        regions: texture_with_mips(device, queue, "skin regions", t.size, &t.regions, false),
+        binds: HashMap::new(),
+    }
 }
 
 /// A bind group whose bindings are numbered in the order given.

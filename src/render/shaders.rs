@@ -32,11 +32,13 @@ pub enum Shader {
     Debug,
     /// The shadow map.
     Shadow,
+    /// The face image brought to its size on screen.
+    Upscale,
 }
 
 impl Shader {
     /// Every shader.
-    pub const ALL: [Shader; 7] = [
+    pub const ALL: [Shader; 8] = [
         Shader::Background,
         Shader::Skin,
         Shader::Eye,
@@ -44,6 +46,7 @@ impl Shader {
         Shader::Hair,
         Shader::Debug,
         Shader::Shadow,
+        Shader::Upscale,
     ];
 
     /// Its file under `shaders/`.
@@ -56,6 +59,7 @@ impl Shader {
             Shader::Hair => "hair.wgsl",
             Shader::Debug => "debug.wgsl",
             Shader::Shadow => "shadow.wgsl",
+            Shader::Upscale => "upscale.wgsl",
         }
     }
 
@@ -68,6 +72,7 @@ impl Shader {
             Shader::Hair => include_str!("../../shaders/hair.wgsl"),
             Shader::Debug => include_str!("../../shaders/debug.wgsl"),
             Shader::Shadow => include_str!("../../shaders/shadow.wgsl"),
+            Shader::Upscale => include_str!("../../shaders/upscale.wgsl"),
         }
     }
 
@@ -129,6 +134,7 @@ mod tests {
                 ],
             ),
             (Shader::Shadow, &["vs_shadow"]),
+            (Shader::Upscale, &["vs_upscale", "fs_upscale"]),
         ];
         for (s, names) in want {
             let m = validate(*s).expect("valid");
