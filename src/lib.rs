@@ -16,6 +16,7 @@
 //! - [`emotion`]: the activation-evaluation-power space, emotion words, basic expressions and
 //!   the paper's blending (equations 10-14).
 //! - [`face`]: the anatomical head: skin, skull and mandible, eyes, teeth, tongue and muscles.
+//! - [`limits`]: the limits on input (size, nesting, speech duration) and bounded reads.
 //! - [`record`]: offline, deterministic video recording (MP4 through ffmpeg, or PNG frames and WAV).
 //! - [`render`]: the wgpu renderer (skin, eyes, teeth, lighting, cameras), on screen and offscreen.
 //! - [`speech`]: the speech pipeline: the emotional text-to-speech front end (text, SSML,
@@ -38,6 +39,7 @@ pub mod audio;
 pub mod controls;
 pub mod emotion;
 pub mod face;
+pub mod limits;
 pub mod record;
 pub mod render;
 pub mod speech;

@@ -113,7 +113,7 @@ proptest! {
     #[test]
     fn trajectories_are_continuous_for_random_maryxml(text in random_text(), seed in 0u64..1000) {
         let d = doc(&text, EmotionPoint::NEUTRAL);
-        let xml = maryxml::write(&d);
+        let xml = maryxml::write(&d).expect("writes");
         let voice = VoiceProsody::builtin("kal").expect("voice");
         let back = Frontend::shared().expect("front end")
             .process(&xml, InputFormat::MaryXml, &EmotionPoint::NEUTRAL, &voice)

@@ -28,7 +28,7 @@ fn empty_and_punctuation_only() {
             d.warnings
         );
         // Even an empty document is valid MaryXML that reads back.
-        let xml = maryxml::write(&d);
+        let xml = maryxml::write(&d).expect("writes");
         assert!(maryxml::read(&xml).expect("reads").is_empty());
     }
 }
@@ -131,9 +131,9 @@ proptest! {
         let d = process(&s, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice());
         // Plain text fails only on a malformed inline emotion.
         if let Ok(d) = d {
-            let xml = maryxml::write(&d);
+            let xml = maryxml::write(&d).expect("writes");
             let back = maryxml::read(&xml).expect("our own output reads back");
-            prop_assert_eq!(maryxml::write(&back), xml);
+            prop_assert_eq!(maryxml::write(&back).expect("writes"), xml);
         }
     }
 

@@ -33,6 +33,7 @@ use crate::speech::frontend::sentence_documents;
 use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
 use crate::speech::voice::VoiceProsody;
+use crate::speech::SpeechBudget;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::SyncSender;
 use std::sync::{Arc, Mutex};
@@ -283,6 +284,7 @@ impl Worker {
         if text.trim().is_empty() {
             return Err("there is nothing to say: type some text first".into());
         }
+        crate::limits::check_text_size(text, "the text").map_err(|e| e.to_string())?;
         let format = InputFormat::detect(text);
         let opened = open_voice(&self.request.voice).map_err(|e| e.to_string())?;
         if let Some(n) = &opened.note {
@@ -304,6 +306,7 @@ impl Worker {
         let mut consumed = 0usize;
         let mut start_samples = 0usize;
         let mut tail_ms = 0.0f64;
+        let mut budget = SpeechBudget::default();
         loop {
             if self.cancelled() {
                 return Ok(());
@@ -332,9 +335,9 @@ impl Worker {
             for w in &doc.warnings {
                 self.note(w.clone());
             }
-            let pcm = voice
-                .synthesize(&doc.segments())
-                .map_err(|e| e.to_string())?;
+            let segments = doc.segments();
+            budget.admit(&segments).map_err(|e| e.to_string())?;
+            let pcm = voice.synthesize(&segments).map_err(|e| e.to_string())?;
             let utterance = Utterance::new(std::slice::from_ref(&doc), rate);
             if utterance.segments.is_empty() {
                 continue;

@@ -144,6 +144,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             eprintln!("warning: {w}");
         }
     }
+    let mut budget = talking_head::speech::SpeechBudget::default();
+    for d in &docs {
+        budget.admit(&d.segments())?;
+    }
     let utterance = Utterance::new(&docs, sample_rate(&args.voice));
     if utterance.segments.is_empty() {
         eprintln!("warning: there is nothing to say: the input has no words");
@@ -164,8 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         print_json(&timeline, &skin, &utterance, args.seed)
     } else {
-        print_table(&timeline, &skin);
-        Ok(())
+        print_table(&timeline, &skin)
     }
 }
 
@@ -197,18 +200,18 @@ fn print_json(
         frames,
     };
     let text = serde_json::to_string(&out).context("cannot write the time-line as JSON")?;
-    println!("{text}");
+    outln!("{text}");
     Ok(())
 }
 
-fn print_table(timeline: &Timeline, skin: &[Skin]) {
-    println!(
+fn print_table(timeline: &Timeline, skin: &[Skin]) -> anyhow::Result<()> {
+    outln!(
         "{} frames of {} ms; audio {:.1} ms",
         timeline.frames.len(),
         timeline.step_ms,
         timeline.audio_ms
     );
-    println!(
+    outln!(
         "{:>8} {:>5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7}",
         "t_ms",
         "phone",
@@ -232,7 +235,7 @@ fn print_table(timeline: &Timeline, skin: &[Skin]) {
             / 4.0;
         let smile = (c.get(Control::ZygomaticusMajorL) + c.get(Control::ZygomaticusMajorR)) / 2.0;
         let lids = c.get(Control::LidCloseL).max(c.get(Control::LidCloseR));
-        println!(
+        outln!(
             "{:>8.0} {:>5} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>7.3} {:>7.3} {:>7.2} {:>7.2}",
             f.t_ms,
             f.phone.map_or("-", |p| p.name()),
@@ -248,4 +251,5 @@ fn print_table(timeline: &Timeline, skin: &[Skin]) {
             s.jaw_drop_mm,
         );
     }
+    Ok(())
 }

@@ -28,7 +28,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 })
             })
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "words": words,
@@ -40,13 +40,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "{:<22} {:>7} {:>7} {:>7} {:>6} {:>6}  source",
-        "word", "a", "e", "p", "r", "ω°"
+        "word",
+        "a",
+        "e",
+        "p",
+        "r",
+        "ω°"
     );
     for w in lex.words() {
         let polar = w.point.polar();
-        println!(
+        outln!(
             "{:<22} {:>7.1} {:>7.1} {:>7.1} {:>6.1} {:>6.1}  {}",
             w.name,
             w.point.activation,
@@ -57,17 +62,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             w.source
         );
     }
-    println!();
-    println!("basic expressions (by angle on the disc):");
+    outln!();
+    outln!("basic expressions (by angle on the disc):");
     for b in model.blender.basics() {
-        println!(
+        outln!(
             "  {:<10} placed by `{}` at ω={:.1}°, r={:.1}",
-            b.name, b.word, b.polar.omega_deg, b.polar.r
+            b.name,
+            b.word,
+            b.polar.omega_deg,
+            b.polar.r
         );
     }
-    println!();
+    outln!();
     for s in lex.sources() {
-        println!("[{}] {}", s.id, s.citation);
+        outln!("[{}] {}", s.id, s.citation);
     }
     Ok(())
 }

@@ -14,17 +14,35 @@ pub struct Args {
     #[arg(long, default_value = "continuous")]
     rule: BlendRule,
     /// Scaling tolerance in degrees: points this close in angle to a basic are that basic scaled.
-    #[arg(long, default_value_t = talking_head::emotion::DEFAULT_TOLERANCE_DEG)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = talking_head::emotion::DEFAULT_TOLERANCE_DEG)]
     tolerance: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
 }
 
+/// The tolerance is an angle: a finite number of degrees from 0 to 180 (a zone never reaches
+/// further than a quarter of the gap to the next basic anyway).
+fn check_tolerance(t: f64) -> anyhow::Result<()> {
+    let why = if t.is_nan() {
+        "not a number"
+    } else if t.is_infinite() {
+        "an infinite angle blends nothing"
+    } else if t < 0.0 {
+        "a zone cannot be narrower than nothing"
+    } else if t > 180.0 {
+        "no angle is wider than 180 degrees"
+    } else {
+        return Ok(());
+    };
+    anyhow::bail!(
+        "--tolerance must be a finite number of degrees from 0 to 180; got {} ({why})",
+        talking_head::limits::compact(t)
+    )
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        anyhow::bail!("--tolerance must be a non-negative number of degrees");
-    }
+    check_tolerance(args.tolerance)?;
     let model = super::emotion_model()?.with_tolerance(args.tolerance);
     let point = model.parse_point(&args.emotion)?;
     let blend = model.blend(&point, args.rule);
@@ -56,17 +74,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "controls": others,
             "nearest": nearest.iter().map(|(w, d)| serde_json::json!({"word": w.name, "distance": d})).collect::<Vec<_>>(),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let p = blend.point;
-    println!(
+    outln!(
         "point     a={:.1}  e={:.1}  p={:.1}",
-        p.activation, p.evaluation, p.power
+        p.activation,
+        p.evaluation,
+        p.power
     );
-    println!(
+    outln!(
         "polar     r={:.1}  ω={:.1}°",
-        blend.polar.r, blend.polar.omega_deg
+        blend.polar.r,
+        blend.polar.omega_deg
     );
     let method = match blend.method {
         BlendMethod::Neutral => "neutral (centre of the disc)",
@@ -74,13 +95,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         BlendMethod::Interpolated => "two basics interpolated (equations 12-14)",
         BlendMethod::Spherical => "basics interpolated on the activation-evaluation-power sphere",
     };
-    println!("rule      {}, {method}", blend.rule.name());
+    outln!("rule      {}, {method}", blend.rule.name());
     let basics: Vec<String> = blend
         .basics
         .iter()
         .map(|b| format!("{} weight {:.3} (scaled ×{:.3})", b.name, b.weight, b.scale))
         .collect();
-    println!(
+    outln!(
         "basics    {}",
         if basics.is_empty() {
             "none".to_string()
@@ -92,14 +113,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|(w, d)| format!("{} ({d:.1})", w.name))
         .collect();
-    println!("nearest   {}", near.join(", "));
-    println!("muscles");
+    outln!("nearest   {}", near.join(", "));
+    outln!("muscles");
     for (c, v) in blend.controls.iter().filter(|(c, _)| c.is_muscle()) {
-        println!("  {:<32} {v:.3}", c.name());
+        outln!("  {:<32} {v:.3}", c.name());
     }
-    println!("other controls");
+    outln!("other controls");
     for (c, v) in blend.controls.iter().filter(|(c, _)| !c.is_muscle()) {
-        println!("  {:<32} {v:+.3}", c.name());
+        outln!("  {:<32} {v:+.3}", c.name());
     }
     Ok(())
 }

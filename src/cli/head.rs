@@ -125,12 +125,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "muscles": muscles,
             "tissue_depths": tissue,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
 
-    println!("head: {} (built in {load_ms:.1} ms)", head.source);
-    println!(
+    outln!("head: {} (built in {load_ms:.1} ms)", head.source);
+    outln!(
         "skin: {} vertices ({} nodes after welding UV seams), {} triangles, {} edges",
         head.skin.mesh.positions.len(),
         head.skin.node_count(),
@@ -138,7 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         head.skin.edges.len()
     );
     let size = hi - lo;
-    println!(
+    outln!(
         "bounding box: x {:.1}..{:.1}, y {:.1}..{:.1}, z {:.1}..{:.1} mm (size {:.1} x {:.1} x {:.1} mm)",
         lo.x * 1e3,
         hi.x * 1e3,
@@ -151,17 +151,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         size.z * 1e3
     );
     if let Some(h) = height_m {
-        println!("head height (head_top to menton): {:.1} mm", h * 1e3);
+        outln!("head height (head_top to menton): {:.1} mm", h * 1e3);
     }
     for (e, name) in head.eyes.iter().zip(["eye_l", "eye_r"]) {
         let [x, y, z] = mm(e.centre);
-        println!(
+        outln!(
             "{name}: centre ({x}, {y}, {z}) mm, radius {:.2} mm, {} triangles",
             e.radius_m * 1e3,
             e.mesh.triangles.len()
         );
     }
-    println!(
+    outln!(
         "teeth: upper {} triangles (skull), lower {} triangles (mandible); tongue {} triangles; eyelashes {}",
         head.teeth_upper.mesh.triangles.len(),
         head.teeth_lower.mesh.triangles.len(),
@@ -170,25 +170,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let [lx, ly, lz] = mm(head.bones.hinge.left);
     let [rx, ry, rz] = mm(head.bones.hinge.right);
-    println!(
+    outln!(
         "skull: {} vertices, {} triangles; mandible: {} vertices, {} triangles; hinge ({lx}, {ly}, {lz}) to ({rx}, {ry}, {rz}) mm",
         head.bones.skull.mesh.positions.len(),
         head.bones.skull.mesh.triangles.len(),
         head.bones.mandible.mesh.positions.len(),
         head.bones.mandible.mesh.triangles.len(),
     );
-    println!("skin nodes on the mandible (weight >= 0.5): {on_jaw}");
-    println!("regions:");
+    outln!("skin nodes on the mandible (weight >= 0.5): {on_jaw}");
+    outln!("regions:");
     for r in Region::ALL {
-        println!(
+        outln!(
             "  {:<16} {:>5} nodes",
             r.name(),
             region_counts.get(r.name()).unwrap_or(&0)
         );
     }
-    println!("tissue depths (table -> reached):");
+    outln!("tissue depths (table -> reached):");
     for c in &head.bones.tissue_checks {
-        println!(
+        outln!(
             "  {:<20} {:<20} {:>5.2} -> {:>5.2} mm{}",
             c.name,
             c.landmark,
@@ -197,10 +197,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if c.thin { "  (thin tissue)" } else { "" }
         );
     }
-    println!("muscles: {}", head.muscles.len());
+    outln!("muscles: {}", head.muscles.len());
     for m in &head.muscles {
         let len = m.fibres.iter().map(|f| f.length()).sum::<f32>() / m.fibres.len().max(1) as f32;
-        println!(
+        outln!(
             "  {:<31} {:<9} {} fibre(s), {:>5.1} mm, on {:<8} moves {:>4} nodes",
             m.control.name(),
             format!("{:?}", m.kind).to_lowercase(),
@@ -212,17 +212,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             m.influence.len()
         );
     }
-    println!("landmarks: {} found", head.landmarks.len());
+    outln!("landmarks: {} found", head.landmarks.len());
     for (name, l) in &head.landmarks {
         let [x, y, z] = mm(l.position);
         let at = match (&l.mesh, l.vertex) {
             (Some(m), Some(v)) => format!("{m} vertex {v}"),
             _ => "inside the head".to_string(),
         };
-        println!("  {name:<20} ({x:>6.1}, {y:>6.1}, {z:>6.1}) mm  {at}");
+        outln!("  {name:<20} ({x:>6.1}, {y:>6.1}, {z:>6.1}) mm  {at}");
     }
     if let Some(dir) = &args.obj {
-        println!("wrote OBJ files to {}", dir.display());
+        outln!("wrote OBJ files to {}", dir.display());
     }
     Ok(())
 }

@@ -1,7 +1,6 @@
 //! `talking-head maryxml TEXT`: the front end's MaryXML document for a text, SSML, EmotionML
 //! or MaryXML input, with an emotion and a voice.
 
-use std::io::Read;
 use talking_head::emotion::EmotionPoint;
 use talking_head::speech::frontend::Frontend;
 use talking_head::speech::input::InputFormat;
@@ -29,15 +28,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let format: InputFormat = args.input.parse()?;
-    let text = if args.text == "-" {
-        let mut s = String::new();
-        std::io::stdin()
-            .read_to_string(&mut s)
-            .map_err(|e| anyhow::anyhow!("cannot read standard input: {e}"))?;
-        s
-    } else {
-        args.text
-    };
+    let text = super::say::read_text(Some(&args.text), None)?;
     let voice = VoiceProsody::builtin(&args.voice)?;
     if format == InputFormat::MaryXml && args.emotion.is_some() {
         eprintln!("warning: a MaryXML document keeps its own emotion; --emotion is not used");
@@ -51,6 +42,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &doc.warnings {
         eprintln!("warning: {w}");
     }
-    print!("{}", maryxml::write(&doc));
+    out!("{}", maryxml::write(&doc)?);
     Ok(())
 }

@@ -4,6 +4,24 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// Writes to standard output like `print!`, returning the error (from the enclosing function
+/// returning `anyhow::Result`) instead of panicking when stdout is closed.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
+/// Writes a line to standard output like `println!`, returning the error instead of
+/// panicking: a closed pipe (`talking-head emotions | head -3`) ends the program quietly.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
 mod animate;
 mod app;
 mod emotions;
@@ -63,13 +81,32 @@ pub fn main() -> ExitCode {
         Some(Command::Simulate(args)) => simulate::run(args),
         None => app::run(app::Args::default()),
     };
+    let result = result.and_then(|()| {
+        use std::io::Write as _;
+        std::io::stdout().flush().map_err(anyhow::Error::from)
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of our output has gone (`| head`): stop quietly, with the status a
+        // program killed by SIGPIPE has (128 + 13), as other command-line tools do.
+        Err(err) if is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_STATUS),
         Err(err) => {
             eprintln!("error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The exit status after a closed standard output: that of a program ended by SIGPIPE.
+pub const BROKEN_PIPE_STATUS: u8 = 141;
+
+/// Whether an error comes from writing to a closed pipe.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// An error and its causes on one line.
@@ -81,7 +118,7 @@ fn one_line(err: &anyhow::Error) -> String {
             parts.push(s);
         }
     }
-    parts.join(": ").replace('\n', " ")
+    talking_head::limits::tidy_message(&parts.join(": ").replace('\n', " "))
 }
 
 /// The emotion model built into the program, with its data warnings printed once.

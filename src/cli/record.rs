@@ -1,7 +1,7 @@
 //! `talking-head record TEXT --out FILE`: renders an utterance (or a demo script) offline,
 //! frame by frame, into an MP4 with its sound, a folder of PNG frames with a WAV, or a WAV.
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -129,11 +129,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             s
         }
         (None, Some(path), _) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let text = talking_head::limits::read_text_file(path)?;
             Script::single(&text, &args.input, args.emotion.as_deref())
         }
-        (None, None, Some(text)) => Script::single(text, &args.input, args.emotion.as_deref()),
+        (None, None, Some(text)) => {
+            let text = super::say::read_text(Some(text), None)?;
+            Script::single(&text, &args.input, args.emotion.as_deref())
+        }
         (None, None, None) => bail!("nothing to record: give a TEXT, --file or --script"),
     };
 
@@ -148,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let sink = Sink::open(&args.out, width, height, settings.fps, &plan.audio)?;
     if !sink.wants_frames() {
         sink.finish()?;
-        println!(
+        outln!(
             "wrote {} ({:.2} s of audio)",
             args.out.display(),
             plan.duration_ms / 1000.0
@@ -171,7 +173,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     let t = report.timing;
     let busy = (t.simulate + t.render + t.encode).as_secs_f64().max(1e-9);
-    println!(
+    outln!(
         "wrote {} ({} frames at {} fps, {:.2} s, {}x{}, rendered on {}); time: simulation {:.0} %, rendering {:.0} %, encoding {:.0} %",
         args.out.display(),
         report.frames,
@@ -185,7 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         100.0 * t.encode.as_secs_f64() / busy,
     );
     if let Some(n) = note {
-        println!("{n}");
+        outln!("{n}");
     }
     Ok(())
 }

@@ -75,8 +75,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let look = match &args.look {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read the look file {}", path.display()))?;
+            let text = talking_head::limits::read_text_file(path)
+                .with_context(|| format!("the look file {}", path.display()))?;
             Look::from_toml(&text, &path.display().to_string())?
         }
         None => Look::builtin()?,
@@ -113,7 +113,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     image
         .save_with_format(&args.png, image::ImageFormat::Png)
         .with_context(|| format!("cannot write {}", args.png.display()))?;
-    println!(
+    outln!(
         "wrote {} ({width}x{height}, {} after {:.1} s simulated, {} camera, {} view, rendered on {})",
         args.png.display(),
         args.emotion,

@@ -9,19 +9,19 @@
 //! `--wav`, still writes the file.
 
 use anyhow::{anyhow, bail, Context};
-use std::io::Read;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 use talking_head::audio::wav::{write_wav, OUTPUT_RATES};
 use talking_head::audio::{Output, Pace};
 use talking_head::emotion::EmotionPoint;
+use talking_head::limits;
 use talking_head::speech::frontend::sentence_documents;
 use talking_head::speech::input::InputFormat;
 use talking_head::speech::synth::open::open_voice;
 use talking_head::speech::synth::Pcm;
 use talking_head::speech::voice::VoiceProsody;
-use talking_head::speech::Segment;
+use talking_head::speech::{Segment, SpeechBudget};
 
 /// Where the speech is played.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -77,24 +77,21 @@ fn read_input(args: &Args) -> anyhow::Result<String> {
     read_text(args.text.as_deref(), args.file.as_deref())
 }
 
-/// The input text: a file's contents, standard input for `-`, or the text itself.
+/// The input text: a file's contents, standard input for `-`, or the text itself; each at
+/// most `limits::MAX_INPUT_BYTES`, read with that bound.
 pub(crate) fn read_text(
     text: Option<&str>,
     file: Option<&std::path::Path>,
 ) -> anyhow::Result<String> {
     if let Some(path) = file {
-        return std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()));
+        return Ok(limits::read_text_file(path)?);
     }
     match text {
-        Some("-") => {
-            let mut s = String::new();
-            std::io::stdin()
-                .read_to_string(&mut s)
-                .map_err(|e| anyhow!("cannot read standard input: {e}"))?;
-            Ok(s)
+        Some("-") => Ok(limits::read_stdin_text()?),
+        Some(t) => {
+            limits::check_text_size(t, "the TEXT argument")?;
+            Ok(t.to_string())
         }
-        Some(t) => Ok(t.to_string()),
         None => bail!("give a TEXT to say, or --file"),
     }
 }
@@ -194,10 +191,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let cancel = AtomicBool::new(false);
             let mut all = Vec::new();
             let mut ready = Vec::new();
+            let mut budget = SpeechBudget::default();
             for (segments, warnings) in runs {
                 for w in warnings {
                     eprintln!("warning: {w}");
                 }
+                budget.admit(&segments)?;
                 let Pcm { samples, .. } = voice.synthesize(&segments)?;
                 ready.push(started.elapsed());
                 if let Some(w) = writer.as_mut() {

@@ -81,10 +81,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "max_displacement_mm": max_mm,
             "step_ms": (step_ms * 1000.0).round() / 1000.0,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "simulated {:.3} s ({} steps of {} ms, {} substeps each, {} active nodes of {}){}",
         steps as f64 * sim.dt(),
         steps,
@@ -98,21 +98,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     );
     if rollbacks > 0 {
-        println!("{rollbacks} steps were rolled back and relaxed");
+        outln!("{rollbacks} steps were rolled back and relaxed");
     }
-    println!(
+    outln!(
         "{:<26} {:>22} {:>22} {:>8}",
-        "landmark", "rest (mm)", "final (mm)", "moved"
+        "landmark",
+        "rest (mm)",
+        "final (mm)",
+        "moved"
     );
     for (name, r) in &rest_mm {
         let f = final_mm.get(name).copied().unwrap_or(*r);
         let d = ((f[0] - r[0]).powi(2) + (f[1] - r[1]).powi(2) + (f[2] - r[2]).powi(2)).sqrt();
-        println!(
+        outln!(
             "{:<26} {:>6.1} {:>6.1} {:>6.1}   {:>6.1} {:>6.1} {:>6.1} {:>8.1}",
-            name, r[0], r[1], r[2], f[0], f[1], f[2], d
+            name,
+            r[0],
+            r[1],
+            r[2],
+            f[0],
+            f[1],
+            f[2],
+            d
         );
     }
-    println!("largest skin displacement: {max_mm:.1} mm");
-    println!("median step: {step_ms:.3} ms");
+    outln!("largest skin displacement: {max_mm:.1} mm");
+    outln!("median step: {step_ms:.3} ms");
     Ok(())
 }

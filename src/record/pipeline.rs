@@ -32,6 +32,7 @@ use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
 use crate::speech::synth::Pcm;
 use crate::speech::voice::VoiceProsody;
+use crate::speech::SpeechBudget;
 use glam::Vec3;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -190,6 +191,7 @@ impl Plan {
         };
         let mut parts: Vec<PartPlan> = Vec::new();
         let mut speech: Vec<(f64, f64)> = Vec::new();
+        let mut budget = SpeechBudget::default();
         for (i, part) in script.parts.iter().enumerate() {
             if let Some(e) = &part.emotion {
                 emotion = model
@@ -206,6 +208,10 @@ impl Plan {
             };
             for d in &docs {
                 notes.extend(d.warnings.iter().cloned());
+                budget.admit(&d.segments())?;
+            }
+            if let Some(p) = part.pause_ms {
+                budget.admit_pause(p)?;
             }
             let utterance = Utterance::new(&docs, rate);
             // The speech, sentence by sentence, exactly as long as the utterance says.
@@ -232,6 +238,9 @@ impl Plan {
             let animator = Animator::new(&utterance, &config, model)
                 .map_err(|e| RecordError::Internal(e.to_string()))?;
             parts.push(PartPlan { start_ms, animator });
+        }
+        if speech.is_empty() {
+            notes.push("there is nothing to say: the input has no words".into());
         }
         audio.extend(silence(ms_to_samples(settings.tail_ms)));
         let duration_ms = samples_to_ms(audio.len());

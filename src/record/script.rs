@@ -101,7 +101,7 @@ impl Script {
 
     /// Reads and parses a script file.
     pub fn load(path: &Path) -> Result<Script, RecordError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RecordError::Io {
+        let text = crate::limits::read_text_file(path).map_err(|e| RecordError::Io {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;

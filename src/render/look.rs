@@ -404,6 +404,15 @@ impl Look {
 
     /// Reads a look file; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Look, RenderError> {
+        // Every number finite, every colour three components in [0, 1].
+        let value: toml::Value = toml::from_str(text).map_err(|e| RenderError::BadLook {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        crate::limits::check_toml_numbers(&value).map_err(|message| RenderError::BadLook {
+            file: file.to_string(),
+            message,
+        })?;
         let look: Look = toml::from_str(text).map_err(|e| RenderError::BadLook {
             file: file.to_string(),
             message: e.to_string(),

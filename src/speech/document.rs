@@ -97,8 +97,8 @@ impl Syl {
 pub struct Mtu {
     /// Number of the group within its sentence.
     pub id: u32,
-    /// The token as written.
-    pub orig: String,
+    /// The token as written (shared by the group's words).
+    pub orig: Arc<str>,
 }
 
 /// A word.

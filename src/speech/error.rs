@@ -38,6 +38,49 @@ impl XmlPosition {
     }
 }
 
+/// Positions of increasing offsets in one text, found in time linear in the text's length
+/// over all calls (each call scans only from the previous offset), where
+/// [`XmlPosition::of`] scans from the start every time.
+#[derive(Debug, Clone)]
+pub struct PositionCursor<'a> {
+    text: &'a str,
+    offset: usize,
+    at: XmlPosition,
+}
+
+impl<'a> PositionCursor<'a> {
+    /// A cursor at the start of `text`.
+    pub fn new(text: &'a str) -> Self {
+        Self {
+            text,
+            offset: 0,
+            at: XmlPosition { line: 1, column: 1 },
+        }
+    }
+
+    /// The position of byte `offset` (clamped like [`XmlPosition::of`]); an offset before the
+    /// previous one is found from the start.
+    pub fn at(&mut self, offset: usize) -> XmlPosition {
+        let mut end = offset.min(self.text.len());
+        while !self.text.is_char_boundary(end) {
+            end -= 1;
+        }
+        if end < self.offset {
+            return XmlPosition::of(self.text, end);
+        }
+        for c in self.text[self.offset..end].chars() {
+            if c == '\n' {
+                self.at.line += 1;
+                self.at.column = 1;
+            } else {
+                self.at.column += 1;
+            }
+        }
+        self.offset = end;
+        self.at
+    }
+}
+
 impl fmt::Display for XmlPosition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "line {}, column {}", self.line, self.column)
@@ -84,6 +127,17 @@ pub enum SpeechError {
     /// A value in a document is out of range or unreadable.
     #[error("{0}")]
     BadValue(String),
+    /// The input is beyond one of the limits of [`crate::limits`] (nesting, duration).
+    #[error("{0}")]
+    Limit(String),
+    /// A value to be written is not a finite number (the MaryXML writer writes none).
+    #[error("cannot write {what}: {value} is not a finite number")]
+    NotFinite {
+        /// What was to be written (`the duration of phone 3 (`aI`)`).
+        what: String,
+        /// The value.
+        value: f64,
+    },
 }
 
 impl SpeechError {
@@ -113,5 +167,10 @@ mod tests {
             XmlPosition::of(text, 999),
             XmlPosition { line: 3, column: 3 }
         );
+        // The cursor agrees with `of` at every offset, forward and back.
+        let mut cursor = PositionCursor::new(text);
+        for offset in [0, 2, 3, 6, 7, 9, 999, 1] {
+            assert_eq!(cursor.at(offset), XmlPosition::of(text, offset), "{offset}");
+        }
     }
 }

@@ -324,7 +324,7 @@ mod tests {
         // The same sentences as MaryXML come back one by one too.
         let whole =
             process(text, InputFormat::Text, &EmotionPoint::NEUTRAL, &voice()).expect("doc");
-        let xml = crate::speech::maryxml::write(&whole);
+        let xml = crate::speech::maryxml::write(&whole).expect("finite");
         let read: Vec<Document> =
             sentence_documents(&xml, InputFormat::MaryXml, &EmotionPoint::NEUTRAL, &voice())
                 .expect("maryxml")

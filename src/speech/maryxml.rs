@@ -21,10 +21,10 @@
 //! use talking_head::speech::{frontend::process, input::InputFormat, maryxml, voice::VoiceProsody};
 //! let voice = VoiceProsody::builtin("kal").unwrap();
 //! let doc = process("Welcome!", InputFormat::Text, &EmotionPoint::NEUTRAL, &voice).unwrap();
-//! let xml = maryxml::write(&doc);
+//! let xml = maryxml::write(&doc).unwrap();
 //! assert!(xml.contains("<t ph=\"'wEl-k@m\""));
 //! let back = maryxml::read(&xml).unwrap();
-//! assert_eq!(maryxml::write(&back), xml);
+//! assert_eq!(maryxml::write(&back).unwrap(), xml);
 //! assert_eq!(back.segments(), doc.segments());
 //! ```
 
@@ -39,6 +39,7 @@ use super::pronounce::G2pMethod;
 use super::segment::F0Target;
 use super::settings::{fmt_num, ProsodyAttrs};
 use super::xml::{self, Element};
+use crate::limits::MAX_SEGMENT_MS;
 use quick_xml::events::attributes::Attribute;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::name::QName;
@@ -98,6 +99,8 @@ fn fmt_f0(f0: &[F0Target]) -> String {
 struct Out {
     w: Writer<Vec<u8>>,
     t: f64,
+    /// The first value that could not be written (not finite).
+    error: Option<SpeechError>,
 }
 
 /// Escapes an attribute value for double quotes: only `&`, `<` and `"` (so SAMPA's `'` stays
@@ -144,7 +147,27 @@ impl Out {
             .write_event(Event::Text(BytesText::from_escaped(escaped)));
     }
 
+    /// `x` written as MaryXML writes numbers, or, when it is not finite, the writer's error
+    /// noted (the first one is returned by [`write`]).
+    fn num(&mut self, x: f64, what: impl FnOnce() -> String) -> String {
+        if !x.is_finite() && self.error.is_none() {
+            self.error = Some(SpeechError::NotFinite {
+                what: what(),
+                value: x,
+            });
+        }
+        fmt_num(x)
+    }
+
     fn open_prosody(&mut self, a: &ProsodyAttrs) {
+        if let Some((name, value)) = a.first_non_finite() {
+            if self.error.is_none() {
+                self.error = Some(SpeechError::NotFinite {
+                    what: format!("the prosody attribute `{name}`"),
+                    value,
+                });
+            }
+        }
         let attrs = a.to_attributes();
         self.start("prosody", &attrs);
     }
@@ -155,7 +178,8 @@ impl Out {
             attrs.push(("tone", t.clone()));
         }
         if let Some(d) = b.duration_ms {
-            attrs.push(("duration", fmt_num(d)));
+            let text = self.num(d, || "a boundary's duration".into());
+            attrs.push(("duration", text));
             self.t += d;
         }
         self.empty("boundary", &attrs);
@@ -184,11 +208,22 @@ impl Out {
             self.start("syllable", &sa);
             for p in &s.phones {
                 self.t += p.duration_ms;
+                let phone =
+                    || format!("phone `{}` of `{}`", p.phone, crate::limits::quote(&w.text));
+                let d = self.num(p.duration_ms, || format!("the duration of {}", phone()));
+                let end = self.num(self.t, || format!("the end time of {}", phone()));
                 let mut pa = vec![
                     ("p", sampa(p.phone, s.stress).to_string()),
-                    ("d", fmt_num(p.duration_ms)),
-                    ("end", fmt_num(self.t)),
+                    ("d", d),
+                    ("end", end),
                 ];
+                if let Some(bad) =
+                    p.f0.iter()
+                        .flat_map(|t| [f64::from(t.percent), f64::from(t.hz)])
+                        .find(|x| !x.is_finite())
+                {
+                    self.num(bad, || format!("a pitch target of {}", phone()));
+                }
                 if !p.f0.is_empty() {
                     pa.push(("f0", fmt_f0(&p.f0)));
                 }
@@ -215,11 +250,14 @@ fn phrase_chain(p: &Phrase) -> Option<ProsodyChain> {
     Some(Arc::new(first.prosody[..n].to_vec()))
 }
 
-/// Writes a document as MaryXML.
-pub fn write(doc: &Document) -> String {
+/// Writes a document as MaryXML. A value that is not a finite number (a duration, a pitch
+/// target, a prosody setting) is refused with [`SpeechError::NotFinite`], so every document
+/// written reads back.
+pub fn write(doc: &Document) -> Result<String, SpeechError> {
     let mut out = Out {
         w: Writer::new_with_indent(Vec::new(), b' ', 1),
         t: 0.0,
+        error: None,
     };
     let _ = out
         .w
@@ -240,9 +278,12 @@ pub fn write(doc: &Document) -> String {
         out.end("p");
     }
     out.end("maryxml");
+    if let Some(e) = out.error {
+        return Err(e);
+    }
     let mut s = String::from_utf8_lossy(&out.w.into_inner()).into_owned();
     s.push('\n');
-    s
+    Ok(s)
 }
 
 fn write_sentence(out: &mut Out, s: &Sentence) {
@@ -338,7 +379,7 @@ fn write_phrase(out: &mut Out, p: &Phrase, prefix_len: usize) {
         }
         if let Some(m) = item_mtu {
             if mtu != Some(m.id) {
-                out.start("mtu", &[("orig", m.orig.clone())]);
+                out.start("mtu", &[("orig", m.orig.to_string())]);
                 mtu = Some(m.id);
             }
         }
@@ -403,6 +444,28 @@ fn collect_p<'a>(e: &'a Element, out: &mut Vec<&'a str>) {
     for c in e.elements() {
         collect_p(c, out);
     }
+}
+
+/// A duration in ms: a finite number from 0 to [`MAX_SEGMENT_MS`] (what one segment of
+/// speech may last).
+fn duration_attr(e: &Element, what: &str, v: &str) -> Result<f64, SpeechError> {
+    let shown = crate::limits::quote(v);
+    let d = v
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite() && *x >= 0.0)
+        .ok_or_else(|| err(e, format!("{what}=\"{shown}\" is not a number of ms")))?;
+    if d > MAX_SEGMENT_MS {
+        return Err(err(
+            e,
+            format!(
+                "{what}=\"{shown}\" ms is longer than {} minutes, the limit of one segment of speech",
+                MAX_SEGMENT_MS / 60_000.0
+            ),
+        ));
+    }
+    Ok(d)
 }
 
 fn sampa_phone(s: &str) -> Option<Phone> {
@@ -493,7 +556,10 @@ impl Reader {
                     self.warnings
                         .push(format!("{m} at {} is ignored", e.position));
                 } else {
-                    return Err(err(e, format!("prosody {k}=\"{v}\": {m}")));
+                    return Err(err(
+                        e,
+                        format!("prosody {k}=\"{}\": {m}", crate::limits::quote(v)),
+                    ));
                 }
             }
         }
@@ -636,7 +702,7 @@ impl Reader {
                 self.mtu_id += 1;
                 let m = Mtu {
                     id: self.mtu_id,
-                    orig: c.attr("orig").unwrap_or("").to_string(),
+                    orig: Arc::from(c.attr("orig").unwrap_or("")),
                 };
                 for k in c.elements() {
                     self.phrase_item(k, chain, p, Some(&m))?;
@@ -673,15 +739,7 @@ impl Reader {
             None => 3,
         };
         let duration_ms = match c.attr("duration") {
-            Some(v) => Some(
-                v.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|d| d.is_finite() && *d >= 0.0)
-                    .ok_or_else(|| {
-                        err(c, format!("boundary duration `{v}` is not a number of ms"))
-                    })?,
-            ),
+            Some(v) => Some(duration_attr(c, "boundary duration", v)?),
             None => None,
         };
         Ok(Boundary {
@@ -733,12 +791,7 @@ impl Reader {
                     .ok_or_else(|| err(ph, "<ph> needs a p attribute".into()))?;
                 let phone = self.phone(ph, p)?;
                 let duration_ms = match ph.attr("d") {
-                    Some(d) => d
-                        .trim()
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite() && *x >= 0.0)
-                        .ok_or_else(|| err(ph, format!("d=\"{d}\" is not a number of ms")))?,
+                    Some(d) => duration_attr(ph, "d", d)?,
                     None => 0.0,
                 };
                 let f0 = match ph.attr("f0") {
@@ -826,6 +879,7 @@ pub fn transcription(ph: &str) -> Result<Vec<Syl>, SpeechError> {
 /// Parses `f0="(0,221) (50,232)"`.
 pub fn parse_f0(s: &str) -> Result<Vec<F0Target>, String> {
     let mut out = Vec::new();
+    let shown = crate::limits::quote(s);
     for part in s.split(')') {
         let part = part.trim();
         if part.is_empty() {
@@ -833,20 +887,26 @@ pub fn parse_f0(s: &str) -> Result<Vec<F0Target>, String> {
         }
         let inner = part
             .strip_prefix('(')
-            .ok_or_else(|| format!("f0=\"{s}\": targets are written (percent,Hz)"))?;
+            .ok_or_else(|| format!("f0=\"{shown}\": targets are written (percent,Hz)"))?;
         let (a, b) = inner
             .split_once(',')
-            .ok_or_else(|| format!("f0=\"{s}\": targets are written (percent,Hz)"))?;
-        let percent: f32 = a
-            .trim()
-            .parse()
-            .map_err(|_| format!("f0=\"{s}\": `{a}` is not a percentage"))?;
-        let hz: f32 = b
-            .trim()
-            .parse()
-            .map_err(|_| format!("f0=\"{s}\": `{b}` is not a frequency"))?;
+            .ok_or_else(|| format!("f0=\"{shown}\": targets are written (percent,Hz)"))?;
+        let percent: f32 = a.trim().parse().map_err(|_| {
+            format!(
+                "f0=\"{shown}\": `{}` is not a percentage",
+                crate::limits::quote(a)
+            )
+        })?;
+        let hz: f32 = b.trim().parse().map_err(|_| {
+            format!(
+                "f0=\"{shown}\": `{}` is not a frequency",
+                crate::limits::quote(b)
+            )
+        })?;
         if !((0.0..=100.0).contains(&percent) && hz.is_finite() && hz > 0.0) {
-            return Err(format!("f0=\"{s}\": percent must be 0-100 and Hz positive"));
+            return Err(format!(
+                "f0=\"{shown}\": percent must be 0-100 and Hz positive"
+            ));
         }
         out.push(F0Target { percent, hz });
     }

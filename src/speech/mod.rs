@@ -63,4 +63,4 @@ pub mod xml;
 
 pub use error::{SpeechError, XmlPosition};
 pub use phone::{Phone, PhoneClass, Place, UnknownPhone};
-pub use segment::{total_ms, F0Target, Segment};
+pub use segment::{total_ms, F0Target, Segment, SpeechBudget};

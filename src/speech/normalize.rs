@@ -32,6 +32,7 @@ use super::english::{Abbreviation, English};
 use super::input::{Context, Markup, Piece};
 use super::lexicon::LexPhone;
 use super::numbers::Numbers;
+use crate::limits::DIGIT_GROUP;
 use std::sync::Arc;
 
 /// A word in spoken form.
@@ -278,24 +279,36 @@ fn raw_tokens(m: &Markup, en: &English, warnings: &mut Vec<String>) -> Vec<Raw> 
     out
 }
 
-/// Splits one whitespace-free chunk into leading punctuation, a core, trailing punctuation.
+/// Splits one whitespace-free chunk into leading punctuation, a core, trailing punctuation;
+/// a double hyphen inside it is a dash between two pieces (found in one pass, however many).
 fn split_chunk(chunk: &str, ctx: &Arc<Context>, out: &mut Vec<Raw>) {
-    let punct = |s: &str, out: &mut Vec<Raw>| out.push(Raw::Punct { s: s.to_string() });
-    if chunk == "—" || chunk == "-" || chunk.chars().all(|c| c == '-') {
-        punct("—", out);
+    if is_dash(chunk) {
+        out.push(Raw::Punct { s: "—".into() });
         return;
     }
-    // A double hyphen inside a chunk is a dash.
-    if let Some(i) = chunk.find("--") {
-        let (a, b) = chunk.split_at(i);
+    let mut rest = chunk;
+    while let Some(i) = rest.find("--") {
+        let (a, b) = rest.split_at(i);
         if !a.is_empty() {
-            split_chunk(a, ctx, out);
+            split_piece(a, ctx, out);
         }
+        out.push(Raw::Punct { s: "—".into() });
+        rest = b.trim_start_matches('-');
+    }
+    if !rest.is_empty() {
+        split_piece(rest, ctx, out);
+    }
+}
+
+fn is_dash(s: &str) -> bool {
+    s == "—" || s.chars().all(|c| c == '-')
+}
+
+/// One piece without a double hyphen: leading punctuation, a core, trailing punctuation.
+fn split_piece(chunk: &str, ctx: &Arc<Context>, out: &mut Vec<Raw>) {
+    let punct = |s: &str, out: &mut Vec<Raw>| out.push(Raw::Punct { s: s.to_string() });
+    if is_dash(chunk) {
         punct("—", out);
-        let b = b.trim_start_matches('-');
-        if !b.is_empty() {
-            split_chunk(b, ctx, out);
-        }
         return;
     }
     let mut s = chunk;
@@ -463,7 +476,7 @@ impl<'a> Normalizer<'a> {
                 self.mtu_id += 1;
                 Some(Mtu {
                     id: self.mtu_id,
-                    orig: o.to_string(),
+                    orig: Arc::from(o),
                 })
             }
             _ => None,
@@ -835,6 +848,10 @@ impl<'a> Normalizer<'a> {
         next: Option<&Raw>,
         after: Option<&Raw>,
     ) -> usize {
+        if s.len() > 15 && is_all_digits(s) {
+            self.long_digits(s, ctx);
+            return 1;
+        }
         let en = self.en;
         let n = self.nums;
         let lower = s.to_ascii_lowercase();
@@ -1253,6 +1270,18 @@ impl<'a> Normalizer<'a> {
         }
         self.emit(exps, Some(s), ctx, None);
         1
+    }
+
+    /// More digits than a number is read by: digit by digit, in groups of
+    /// [`DIGIT_GROUP`], each group one token of its own, so the work grows linearly with the
+    /// length of the string.
+    fn long_digits(&mut self, digits: &str, ctx: &Arc<Context>) {
+        for group in digits.as_bytes().chunks(DIGIT_GROUP) {
+            // The string is all ASCII digits, so every chunk is text.
+            let g = std::str::from_utf8(group).unwrap_or_default();
+            let exps = words(&self.nums.digits(g), Some("CD"));
+            self.emit(exps, Some(g), ctx, None);
+        }
     }
 
     fn check_month(&mut self, lower: &str) {

@@ -166,8 +166,10 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
                 if *breakindex == 0 {
                     suppress = true;
                     // Remove a boundary just placed by punctuation.
-                    if let Some(i) = slots.iter().rposition(|s| matches!(s, Slot::Boundary(_))) {
-                        if slots[i + 1..].iter().all(|s| matches!(s, Slot::Punct(_))) {
+                    // (The last slot that is not punctuation, found from the end: the
+                    // search never walks back past a word.)
+                    if let Some(i) = slots.iter().rposition(|s| !matches!(s, Slot::Punct(_))) {
+                        if matches!(slots[i], Slot::Boundary(_)) {
                             slots.remove(i);
                         }
                     }
@@ -210,11 +212,15 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
     let mut since_ip = 0usize; // words since the last boundary of index >= 3
     let mut since_any = 0usize;
     let mut out: Vec<Slot> = Vec::with_capacity(slots.len() + 8);
+    // Words left before the next boundary of index >= 3, counted up to 2 (all the rules
+    // below ask is whether 1, 2 or 3 words are left), so each word looks only a little ahead
+    // and a long sentence costs linear time.
     let words_left_from = |slots: &[Slot], from: usize| -> usize {
         slots[from..]
             .iter()
             .take_while(|s| !matches!(s, Slot::Boundary(b) if b.bi >= 3))
             .filter(|s| matches!(s, Slot::Word(_)))
+            .take(2)
             .count()
     };
     let slots_len = slots.len();
@@ -360,7 +366,6 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
     // Every phrase with words has an accent: else its best candidate, the last word that is
     // not a function word (or its last word).
     for (ph, idxs) in &all_phrases {
-        let _ = ph;
         if idxs.iter().any(|&i| accented[i]) || idxs.is_empty() {
             continue;
         }
@@ -372,7 +377,7 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             .find(|&i| allowed(i))
             .or_else(|| idxs.last().copied());
         if let Some(b) = best {
-            if !matches!(word_emphasis(&all_phrases, b), Some(false)) {
+            if !matches!(word_emphasis(ph, idxs, b), Some(false)) {
                 accented[b] = true;
             }
         }
@@ -457,13 +462,11 @@ fn tags_allow(lower: &str, t: &str, en: &English) -> bool {
     is_content(t) && !is_function(en, lower)
 }
 
-fn word_emphasis(phrases: &[(Phrase, Vec<usize>)], index: usize) -> Option<bool> {
-    for (p, idxs) in phrases {
-        if let Some(k) = idxs.iter().position(|&i| i == index) {
-            return p.words().nth(k).and_then(|w| w.emphasis);
-        }
-    }
-    None
+/// The emphasis of the sentence's word `index`, which is in phrase `p` (its words' indices
+/// `idxs`).
+fn word_emphasis(p: &Phrase, idxs: &[usize], index: usize) -> Option<bool> {
+    let k = idxs.iter().position(|&i| i == index)?;
+    p.words().nth(k).and_then(|w| w.emphasis)
 }
 
 #[cfg(test)]

@@ -10,8 +10,10 @@
 //! assert_eq!(s.end_ms(), 220.0);
 //! ```
 
+use super::error::SpeechError;
 use super::phone::Phone;
 use crate::emotion::EmotionPoint;
+use crate::limits::{compact, MAX_SEGMENT_MS, MAX_SPEECH_MS};
 use serde::{Deserialize, Serialize};
 
 /// A pitch target inside a segment: at `percent` of its duration the voice is at `hz`.
@@ -85,4 +87,89 @@ impl Segment {
 /// Total duration of a run of segments, in milliseconds (the end of the last one).
 pub fn total_ms(segments: &[Segment]) -> f64 {
     segments.last().map_or(0.0, Segment::end_ms)
+}
+
+/// How much speech an input has planned so far, against the limits of one input: no segment
+/// longer than [`MAX_SEGMENT_MS`], no more than [`MAX_SPEECH_MS`] in all (pauses included).
+/// Every command that plans speech (`say`, `animate`, `record`, the app) admits each
+/// sentence's segments here before synthesizing or animating them, so an input that asks for
+/// hours of speech, or for one enormous pause, is refused by name instead of running on.
+///
+/// ```
+/// use talking_head::speech::{Phone, Segment, SpeechBudget};
+/// let mut budget = SpeechBudget::default();
+/// budget.admit(&[Segment::new(Phone::Aa, 0.0, 120.0)]).unwrap();
+/// let err = budget.admit(&[Segment::new(Phone::Pau, 0.0, 1e12)]).unwrap_err();
+/// assert!(err.to_string().contains("lasts 1e12 ms"), "{err}");
+/// assert_eq!(budget.total_ms(), 120.0);
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SpeechBudget {
+    total_ms: f64,
+}
+
+impl SpeechBudget {
+    /// Admits a run of segments (one sentence): each finite, not negative and at most
+    /// [`MAX_SEGMENT_MS`] long, and the total so far at most [`MAX_SPEECH_MS`]. A refused run
+    /// is not counted.
+    pub fn admit(&mut self, segments: &[Segment]) -> Result<(), SpeechError> {
+        for (i, s) in segments.iter().enumerate() {
+            let name = || format!("segment {} (`{}`)", i + 1, s.phone);
+            if !(s.start_ms.is_finite() && s.duration_ms.is_finite()) || s.duration_ms < 0.0 {
+                return Err(SpeechError::Limit(format!(
+                    "{} starts at {} ms and lasts {} ms; both must be finite and the duration not negative",
+                    name(),
+                    compact(s.start_ms),
+                    compact(s.duration_ms)
+                )));
+            }
+            if s.duration_ms > MAX_SEGMENT_MS {
+                return Err(SpeechError::Limit(format!(
+                    "{} lasts {} ms; one segment of speech may last at most {} minutes",
+                    name(),
+                    compact(s.duration_ms),
+                    MAX_SEGMENT_MS / 60_000.0
+                )));
+            }
+        }
+        let span = match (segments.first(), segments.last()) {
+            (Some(first), Some(_)) => {
+                segments
+                    .iter()
+                    .map(Segment::end_ms)
+                    .fold(first.start_ms, f64::max)
+                    - first.start_ms
+            }
+            _ => 0.0,
+        };
+        self.add_ms(span)
+    }
+
+    /// Admits a pause of `ms` between parts (a recording script's `pause_ms`).
+    pub fn admit_pause(&mut self, ms: f64) -> Result<(), SpeechError> {
+        if !ms.is_finite() || ms < 0.0 {
+            return Err(SpeechError::Limit(format!(
+                "a pause of {} ms is not a duration",
+                compact(ms)
+            )));
+        }
+        self.add_ms(ms)
+    }
+
+    fn add_ms(&mut self, ms: f64) -> Result<(), SpeechError> {
+        let total = self.total_ms + ms;
+        if total > MAX_SPEECH_MS {
+            return Err(SpeechError::Limit(format!(
+                "the speech lasts more than {} minutes, the limit of one input; say less at a time",
+                MAX_SPEECH_MS / 60_000.0
+            )));
+        }
+        self.total_ms = total;
+        Ok(())
+    }
+
+    /// The speech admitted so far, ms.
+    pub fn total_ms(&self) -> f64 {
+        self.total_ms
+    }
 }

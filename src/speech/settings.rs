@@ -20,6 +20,19 @@
 //! ```
 
 use crate::emotion::EmotionPoint;
+use crate::limits::compact;
+
+/// The range of a percentage setting (a delta such as `rate="+20%"`, or a percent pitch or
+/// range change): a slowing, lowering or narrowing to nothing at −100 %, ten times at
+/// +1000 %. Wider values are refused, so sums over nested elements stay finite.
+pub const PERCENT_RANGE: (f64, f64) = (-100.0, 1000.0);
+/// The largest change in semitones (four octaves either way).
+pub const MAX_SEMITONES: f64 = 48.0;
+/// The largest pitch, range or pitch change in Hz.
+pub const MAX_HZ: f64 = 2000.0;
+/// The lines a chain of `prosody` elements gives stay within these frequencies after each
+/// element (Hz), so no nesting of finite settings makes them infinite.
+pub const LINE_HZ: (f64, f64) = (1.0, 20_000.0);
 
 /// A `pitch` value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,11 +169,14 @@ fn parse_num(s: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("`{s}` is not a number"))?;
+        .map_err(|_| format!("`{}` is not a number", crate::limits::quote(s)))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("`{s}` is not a finite number"))
+        Err(format!(
+            "`{}` is not a finite number",
+            crate::limits::quote(s)
+        ))
     }
 }
 
@@ -249,6 +265,152 @@ impl ProsodyAttrs {
             VolumeValue::Absolute(x) => VolumeValue::Absolute(r(x)),
         });
         self
+    }
+
+    /// Checks every number against its range ([`PERCENT_RANGE`], [`MAX_SEMITONES`],
+    /// [`MAX_HZ`], volume 0-100 or a delta of ±100): what `set`, the SSML reader and the
+    /// emotion rules give is checked here, after their unit arithmetic.
+    pub fn check(&self) -> Result<(), String> {
+        if let Some((name, v)) = self.first_non_finite() {
+            return Err(format!("`{name}` is {}, not a finite number", compact(v)));
+        }
+        let pct = |name: &str, x: f64| -> Result<(), String> {
+            if (PERCENT_RANGE.0..=PERCENT_RANGE.1).contains(&x) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "`{name}` {}% is outside {}% to +{}%",
+                    compact(x),
+                    PERCENT_RANGE.0,
+                    PERCENT_RANGE.1
+                ))
+            }
+        };
+        let st = |name: &str, x: f64| -> Result<(), String> {
+            if x.abs() <= MAX_SEMITONES {
+                Ok(())
+            } else {
+                Err(format!(
+                    "`{name}` {} semitones is more than {MAX_SEMITONES} either way",
+                    compact(x)
+                ))
+            }
+        };
+        let hz = |name: &str, x: f64| -> Result<(), String> {
+            if x.abs() <= MAX_HZ {
+                Ok(())
+            } else {
+                Err(format!(
+                    "`{name}` {} Hz is more than {MAX_HZ} Hz either way",
+                    compact(x)
+                ))
+            }
+        };
+        match self.pitch {
+            Some(PitchValue::Percent(x)) => pct("pitch", x)?,
+            Some(PitchValue::Semitones(x)) => st("pitch", x)?,
+            Some(PitchValue::HzDelta(x) | PitchValue::Hz(x)) => hz("pitch", x)?,
+            None => {}
+        }
+        match self.range {
+            Some(RangeValue::Percent(x)) => pct("range", x)?,
+            Some(RangeValue::SemitonesDelta(x) | RangeValue::Semitones(x)) => st("range", x)?,
+            Some(RangeValue::HzDelta(x) | RangeValue::Hz(x)) => hz("range", x)?,
+            None => {}
+        }
+        for (name, d) in [
+            ("pitch-dynamics", self.pitch_dynamics),
+            ("range-dynamics", self.range_dynamics),
+        ] {
+            match d {
+                Some(DynamicsValue::Percent(x)) => pct(name, x)?,
+                Some(DynamicsValue::Semitones(x)) => st(name, x)?,
+                Some(DynamicsValue::HzDelta(x)) => hz(name, x)?,
+                None => {}
+            }
+        }
+        for (name, v) in [
+            ("accent-prominence", self.accent_prominence),
+            ("accent-slope", self.accent_slope),
+            ("rate", self.rate),
+            ("number-of-pauses", self.number_of_pauses),
+            ("pause-duration", self.pause_duration),
+            ("vowel-duration", self.vowel_duration),
+            ("nasal-duration", self.nasal_duration),
+            ("liquid-duration", self.liquid_duration),
+            ("plosive-duration", self.plosive_duration),
+            ("fricative-duration", self.fricative_duration),
+            ("glide-duration", self.glide_duration),
+        ] {
+            if let Some(x) = v {
+                pct(name, x)?;
+            }
+        }
+        match self.volume {
+            Some(VolumeValue::Delta(x)) if x.abs() > 100.0 => Err(format!(
+                "`volume` change {} is more than the whole 0-100 scale",
+                compact(x)
+            )),
+            Some(VolumeValue::Absolute(x)) if !(0.0..=100.0).contains(&x) => {
+                Err(format!("`volume` lies in 0-100, got {}", compact(x)))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The first number among the attributes that is not finite, with its attribute's name.
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let emotion = self
+            .emotion
+            .map(|p| [p.activation, p.evaluation, p.power])
+            .unwrap_or_default();
+        let pitch = self.pitch.map(|v| match v {
+            PitchValue::Percent(x)
+            | PitchValue::Semitones(x)
+            | PitchValue::HzDelta(x)
+            | PitchValue::Hz(x) => x,
+        });
+        let range = self.range.map(|v| match v {
+            RangeValue::Percent(x)
+            | RangeValue::SemitonesDelta(x)
+            | RangeValue::HzDelta(x)
+            | RangeValue::Semitones(x)
+            | RangeValue::Hz(x) => x,
+        });
+        let dynamics = |d: Option<DynamicsValue>| {
+            d.map(|d| match d {
+                DynamicsValue::Percent(x)
+                | DynamicsValue::HzDelta(x)
+                | DynamicsValue::Semitones(x) => x,
+            })
+        };
+        let volume = self.volume.map(|v| match v {
+            VolumeValue::Delta(x) | VolumeValue::Absolute(x) => x,
+        });
+        let named = [
+            ("emotion", Some(emotion[0])),
+            ("emotion", Some(emotion[1])),
+            ("emotion", Some(emotion[2])),
+            ("pitch", pitch),
+            ("range", range),
+            ("pitch-dynamics", dynamics(self.pitch_dynamics)),
+            ("range-dynamics", dynamics(self.range_dynamics)),
+            ("accent-prominence", self.accent_prominence),
+            ("accent-slope", self.accent_slope),
+            ("rate", self.rate),
+            ("number-of-pauses", self.number_of_pauses),
+            ("pause-duration", self.pause_duration),
+            ("vowel-duration", self.vowel_duration),
+            ("nasal-duration", self.nasal_duration),
+            ("liquid-duration", self.liquid_duration),
+            ("plosive-duration", self.plosive_duration),
+            ("fricative-duration", self.fricative_duration),
+            ("glide-duration", self.glide_duration),
+            ("volume", volume),
+        ];
+        named
+            .into_iter()
+            .find_map(|(n, v)| v.filter(|x| !x.is_finite()).map(|x| (n, x)))
     }
 
     /// Whether no attribute is set.
@@ -364,9 +526,14 @@ impl ProsodyAttrs {
                     }
                 })
             }
-            other => return Err(format!("unknown prosody attribute `{other}`")),
+            other => {
+                return Err(format!(
+                    "unknown prosody attribute `{}`",
+                    crate::limits::quote(other)
+                ))
+            }
         }
-        Ok(())
+        self.check()
     }
 
     /// The attributes as MaryXML writes them, in a fixed order.
@@ -766,6 +933,19 @@ impl PitchLines {
             ts = bs + rs;
             te = be + re;
         }
+        // Within the line range after every element, so a chain of any depth stays finite
+        // (a value that came out NaN keeps the line it had).
+        let keep = |x: f64, before: f64| {
+            if x.is_nan() {
+                before.clamp(LINE_HZ.0, LINE_HZ.1)
+            } else {
+                x.clamp(LINE_HZ.0, LINE_HZ.1)
+            }
+        };
+        let bs = keep(bs, self.base_start_hz);
+        let be = keep(be, self.base_end_hz);
+        let ts = keep(ts, self.top_start_hz);
+        let te = keep(te, self.top_end_hz);
         PitchLines {
             top_start_hz: ts.max(bs),
             top_end_hz: te.max(be),

@@ -16,7 +16,8 @@
 //! assert!(err.contains("line 2"), "{err}");
 //! ```
 
-use super::error::{SpeechError, XmlPosition};
+use super::error::{PositionCursor, SpeechError, XmlPosition};
+use crate::limits::MAX_NESTING_DEPTH;
 use quick_xml::events::Event;
 use quick_xml::reader::Reader;
 
@@ -155,7 +156,8 @@ fn unescape_attr(raw: &str) -> Result<String, String> {
     Ok(out.replace(['\t', '\n', '\r'], " "))
 }
 
-/// Parses a whole document into its root element.
+/// Parses a whole document into its root element. Elements nested deeper than
+/// [`MAX_NESTING_DEPTH`] are refused (so no walk over the tree can exhaust the stack).
 pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
     let err_at = |offset: usize, message: String| SpeechError::Xml {
         format,
@@ -169,6 +171,7 @@ pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
     let mut stack: Vec<Element> = Vec::new();
     let mut scopes: Vec<Scope> = Vec::new();
     let mut root: Option<Element> = None;
+    let mut positions = PositionCursor::new(text);
 
     loop {
         let before = reader.buffer_position() as usize;
@@ -191,6 +194,14 @@ pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
                     return Err(err_at(
                         start,
                         "a document has one root element; found another after it".into(),
+                    ));
+                }
+                if stack.len() >= MAX_NESTING_DEPTH {
+                    return Err(err_at(
+                        start,
+                        format!(
+                            "elements are nested more than {MAX_NESTING_DEPTH} deep, the limit of markup"
+                        ),
                     ));
                 }
                 let qname = e.name().0.to_string();
@@ -227,7 +238,7 @@ pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
                     attrs,
                     children: Vec::new(),
                     offset: start,
-                    position: XmlPosition::of(text, start),
+                    position: positions.at(start),
                 };
                 if is_empty {
                     scopes.pop();
@@ -356,5 +367,25 @@ mod tests {
         assert!(err("<p:a/>").contains("not declared"));
         assert!(err("hello").contains("text outside") || err("hello").contains("empty"));
         assert!(err("<a b='&bogus;'/>").contains("unknown entity"));
+    }
+
+    #[test]
+    fn nesting_is_limited_and_positions_stay_right() {
+        let deep = |n: usize| format!("{}x{}", "<a>".repeat(n), "</a>".repeat(n));
+        assert!(parse(&deep(MAX_NESTING_DEPTH), "XML").is_ok());
+        let e = err(&deep(MAX_NESTING_DEPTH + 1));
+        assert!(e.contains("nested more than 256 deep"), "{e}");
+        assert!(
+            e.contains(&format!("column {}", 3 * MAX_NESTING_DEPTH + 1)),
+            "{e}"
+        );
+        let e = err(&deep(100_000));
+        assert!(e.contains("nested more than"), "{e}");
+        // Many elements on many lines: every position found by the cursor is right.
+        let wide: String = (0..2000).map(|i| format!("<b n='{i}'/>\n")).collect();
+        let root = parse(&format!("<a>\n{wide}</a>"), "XML").expect("wide");
+        for (i, b) in root.elements().enumerate() {
+            assert_eq!((b.position.line, b.position.column), (i + 2, 1));
+        }
     }
 }

@@ -28,7 +28,7 @@ pub mod ssml;
 
 use super::document::ProsodyChain;
 use super::emotion_prosody::EmotionRules;
-use super::error::{SpeechError, XmlPosition};
+use super::error::{PositionCursor, SpeechError};
 use super::settings::{ProsodyAttrs, Settings};
 use crate::emotion::{EmotionPoint, EmotionSpec, Lexicon};
 use std::sync::Arc;
@@ -294,6 +294,7 @@ fn parse_plain(
         offset += line.len();
     }
     let mut next_break = 0usize;
+    let mut positions = PositionCursor::new(text);
     let mut flush = |m: &mut Markup, ctx: &Arc<Context>, from: usize, to: usize| {
         let mut from = from;
         while next_break < breaks.len() && breaks[next_break] < to {
@@ -323,11 +324,14 @@ fn parse_plain(
     };
     while pos < bytes.len() {
         if bytes[pos] == b'{' {
-            if let Some(len) = text[pos + 1..].find('}') {
+            // A switch is at most 80 bytes long: look no further for its end (so a text of
+            // many `{` takes linear time).
+            let window = &bytes[pos + 1..(pos + 82).min(bytes.len())];
+            if let Some(len) = window.iter().position(|&b| b == b'}') {
                 let inner = &text[pos + 1..pos + 1 + len];
                 if inner.len() <= 80 && !inner.contains(['{', '\n']) {
                     flush(&mut m, &ctx, start, pos);
-                    let at = XmlPosition::of(text, pos);
+                    let at = positions.at(pos);
                     if inner.trim().is_empty() {
                         ctx = Arc::clone(base);
                     } else {

@@ -243,7 +243,19 @@ impl Walker<'_> {
                 ));
                 self.children(e, ctx)?;
             }
-            "mark" | "metadata" | "meta" | "lexicon" | "lookup" | "desc" => {}
+            "lookup" => {
+                // SSML 1.1: the text inside is spoken with the lexicon `ref` names; no
+                // external lexicon is loaded, so it is read with the built-in one.
+                if !e.text().trim().is_empty() {
+                    self.out.warnings.push(format!(
+                        "<lookup ref=\"{}\"> at {}: external lexicons are not loaded; its text is read with the built-in pronunciations",
+                        crate::limits::quote(e.attr("ref").unwrap_or("")),
+                        e.position
+                    ));
+                }
+                self.children(e, ctx)?;
+            }
+            "mark" | "metadata" | "meta" | "lexicon" | "desc" => {}
             other => {
                 self.out.warnings.push(format!(
                     "unknown SSML element <{other}> at {}; its text is read",
@@ -295,19 +307,20 @@ impl Walker<'_> {
 /// An SSML time (`300ms`, `1.5s`).
 pub fn parse_time(t: &str) -> Result<f64, String> {
     let t = t.trim();
+    let shown = crate::limits::quote(t);
     let (num, scale) = if let Some(n) = t.strip_suffix("ms") {
         (n, 1.0)
     } else if let Some(n) = t.strip_suffix('s') {
         (n, 1000.0)
     } else {
-        return Err(format!("time `{t}` needs a unit, `ms` or `s`"));
+        return Err(format!("time `{shown}` needs a unit, `ms` or `s`"));
     };
     let v: f64 = num
         .trim()
         .parse()
-        .map_err(|_| format!("time `{t}` is not a number of ms or s"))?;
+        .map_err(|_| format!("time `{shown}` is not a number of ms or s"))?;
     if !v.is_finite() || v < 0.0 {
-        return Err(format!("time `{t}` must be a non-negative duration"));
+        return Err(format!("time `{shown}` must be a non-negative duration"));
     }
     // Whole milliseconds, as MaryXML writes them; longer than a minute is surely a mistake,
     // so it is capped.
@@ -318,11 +331,14 @@ fn number(s: &str, what: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("{what} `{s}` is not a number"))?;
+        .map_err(|_| format!("{what} `{}` is not a number", crate::limits::quote(s)))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("{what} `{s}` is not a finite number"))
+        Err(format!(
+            "{what} `{}` is not a finite number",
+            crate::limits::quote(s)
+        ))
     }
 }
 
@@ -458,6 +474,8 @@ fn prosody_attrs(e: &Element, warnings: &mut Vec<String>) -> Result<ProsodyAttrs
             )),
         }
     }
+    // Checked after the unit arithmetic (decibels, rates), so nothing infinite goes on.
+    a.check().map_err(|m| err(e, format!("<prosody>: {m}")))?;
     Ok(a)
 }
 
