@@ -348,7 +348,7 @@ mod tests {
 
     #[test]
     fn toml_numbers_must_be_finite_and_colours_in_range() {
-        let v = |s: &str| s.parse::<toml::Value>().expect("toml");
+        let v = |s: &str| toml::from_str::<toml::Value>(s).expect("toml");
         assert!(check_toml_numbers(&v("a = 1.5\nb_srgb = [0.1, 0.2, 1]")).is_ok());
         let e = check_toml_numbers(&v("[x]\ny = [1.0, nan]")).expect_err("nan");
         assert_eq!(e, "x.y[1] is NaN, not a finite number");

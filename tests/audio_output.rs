@@ -107,3 +107,35 @@ fn the_default_device_opens_or_says_there_is_none() {
         }
     }
 }
+
+#[test]
+fn a_device_that_goes_away_mid_stream_is_replaced_by_the_wall_clock() {
+    // The device plays 0.2 s, then stops calling (as one that was unplugged), with 0.8 s
+    // still to come.
+    let rate = 16_000;
+    let (output, mut writer) =
+        Output::mock(rate, Pace::RealTimeThenStall(3_200), 4_000).expect("mock");
+    let clock = output.clock();
+    let start = Instant::now();
+    let producer = std::thread::spawn(move || {
+        let cancel = AtomicBool::new(false);
+        assert!(writer.push_all(&vec![0.1f32; 16_000], &cancel));
+    });
+    // While the device is stalled the clock stands still, then goes on at real-time pace.
+    std::thread::sleep(Duration::from_millis(400));
+    assert!(!output.device_lost(), "not yet: the stall is still short");
+    let stalled_at = clock.samples_played();
+    assert!((3_000..=3_200).contains(&stalled_at), "{stalled_at}");
+    let until = Instant::now() + Duration::from_secs(10);
+    while !output.is_done() && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    producer.join().expect("producer");
+    assert!(output.device_lost(), "the output says the device went away");
+    assert!(output.is_done(), "the stream played to its end");
+    // Every sample counted once; the rest took real time (0.8 s after a 0.5 s stall).
+    assert_eq!(clock.samples_played(), 16_000);
+    let took = start.elapsed().as_secs_f64();
+    assert!((1.4..3.0).contains(&took), "{took} s");
+    output.wait().expect("wait");
+}

@@ -80,9 +80,9 @@ fn write_read_write_is_identical() {
         ),
     ];
     for d in &cases {
-        let xml = write(d);
+        let xml = write(d).expect("writes");
         let back = read(&xml).unwrap_or_else(|e| panic!("{e}\n{xml}"));
-        assert_eq!(write(&back), xml);
+        assert_eq!(write(&back).expect("writes"), xml);
         // What is spoken is the same, to the millisecond and the Hz.
         assert_eq!(back.segments(), d.segments());
         assert_eq!(back.text(), d.text());
@@ -92,7 +92,7 @@ fn write_read_write_is_identical() {
 #[test]
 fn an_edited_document_is_spoken_as_edited() {
     let d = doc("Hello world.", InputFormat::Text, EmotionPoint::NEUTRAL);
-    let xml = write(&d);
+    let xml = write(&d).expect("writes");
     let first = d.segments()[0].clone();
     assert_eq!(first.phone, Phone::Hh);
     // Lengthen the first phone to 250 ms and give it a 200 Hz target.
@@ -136,7 +136,7 @@ fn a_document_with_less_in_it_is_completed() {
         InputFormat::Text,
         EmotionPoint::NEUTRAL,
     );
-    let xml = write(&full);
+    let xml = write(&full).expect("writes");
     let mut stripped = String::new();
     for part in xml.split(" d=\"") {
         if stripped.is_empty() {

@@ -245,6 +245,12 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
                 Box::new(face_stepper),
             );
             app.set_adapter(format!("{} ({:?})", info.name, info.device_type));
+            let lost = app.gpu_lost_signal();
+            rs.device.set_device_lost_callback(move |reason, message| {
+                if let Ok(mut l) = lost.lock() {
+                    *l = Some(format!("{reason:?}: {}", crate::limits::quote(&message)));
+                }
+            });
             if let Some(p) = start_point {
                 app.start_at(p);
             }

@@ -45,6 +45,9 @@ pub const AHEAD_S: f64 = 0.4;
 /// Seconds of audio the queue to the device holds.
 const QUEUE_S: usize = 4;
 
+/// The note when the sound device goes away mid-utterance.
+pub const DEVICE_LOST_NOTE: &str = "the sound device went away: the face goes on speaking silently";
+
 /// Opens the audio output for one utterance: (sample rate, queue capacity in samples) → the
 /// output and the writer that feeds it.
 pub type AudioOpener =
@@ -243,6 +246,7 @@ impl Worker {
     }
 
     fn note(&self, note: String) {
+        let note = crate::limits::tidy_message(&note);
         if let Ok(mut s) = self.shared.lock() {
             if !s.notes.contains(&note) {
                 s.notes.push(note);
@@ -313,6 +317,9 @@ impl Worker {
             }
             // Before the next sentence: wait until the queue runs low, so it takes the
             // emotion in force when it is about to be heard.
+            if let Some((o, _)) = &output {
+                self.check_device(o);
+            }
             if let Some((_, w)) = &output {
                 let low = (AHEAD_S * f64::from(rate)) as usize;
                 while w.pending() > low && !self.cancelled() {
@@ -397,10 +404,19 @@ impl Worker {
         // Dropping the writer ends the stream; wait for it to play out (or a stop).
         drop(w);
         while !o.is_done() && !self.cancelled() {
+            self.check_device(&o);
             std::thread::sleep(Duration::from_millis(10));
         }
         drop(o);
         Ok(())
+    }
+
+    /// Says so once when the sound device went away: the face goes on, silently, on the
+    /// wall clock (the output plays the rest of the stream without it).
+    fn check_device(&self, o: &Output) {
+        if o.device_lost() {
+            self.note(DEVICE_LOST_NOTE.into());
+        }
     }
 
     fn send(&self, c: SimCommand) -> Result<(), String> {

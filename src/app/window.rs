@@ -160,6 +160,8 @@ pub struct App {
     pub record_folder: PathBuf,
     record: Option<RecordJob>,
     record_message: Option<String>,
+    /// Set (with the reason) by the GPU device's lost callback.
+    gpu_lost: Arc<Mutex<Option<String>>>,
 }
 
 impl App {
@@ -194,6 +196,7 @@ impl App {
             head_mesh: None,
             camera: None,
             renderer_ready: false,
+            gpu_lost: Arc::new(Mutex::new(None)),
             nodes: Vec::new(),
             shown: Published::default(),
             notices: Vec::new(),
@@ -685,9 +688,26 @@ impl App {
         self.errors.push(e);
     }
 
+    /// Where the GPU device's lost callback reports (the reason); the window then stops
+    /// drawing the face and says so, while speech and recording go on.
+    pub fn gpu_lost_signal(&self) -> Arc<Mutex<Option<String>>> {
+        Arc::clone(&self.gpu_lost)
+    }
+
+    fn check_gpu(&mut self) {
+        let lost = self.gpu_lost.lock().ok().and_then(|mut l| l.take());
+        if let Some(reason) = lost {
+            self.renderer_ready = false;
+            self.notice(format!(
+                "the graphics device was lost ({reason}): the face cannot be drawn until the app is restarted; speaking and recording still work"
+            ));
+        }
+    }
+
     /// The whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.frames.tick();
+        self.check_gpu();
         if let Some(sim) = &mut self.sim {
             self.shown.clone_from(&sim.latest());
         }

@@ -11,6 +11,12 @@
 //! - [`Output::mock`] consumes the stream on its own thread at real-time pace (or as fast as
 //!   possible) and records what it played and when the first sample came, for tests and
 //!   benchmarks on machines with no sound card.
+//! - A device that goes away mid-stream (unplugged, its server gone) is noticed by the
+//!   output's "audio-watch" thread: when samples are waiting and the clock has not moved for
+//!   [`STALL`], it takes the stream over ([`ring::StreamReader::handover`]) and plays it on
+//!   silently at real-time pace, so the clock (and the face that follows it) goes on;
+//!   [`Output::device_lost`] tells the caller, who says so. [`Pace::RealTimeThenStall`] makes
+//!   the mock device fail that way, for tests.
 //!
 //! ```
 //! use talking_head::audio::{Output, Pace};
@@ -61,6 +67,74 @@ pub enum Pace {
     RealTime,
     /// As fast as samples arrive.
     AsFastAsPossible,
+    /// Like `RealTime` until this many samples were played, then the device stops calling,
+    /// as one that was unplugged (tests of [`Output::device_lost`]).
+    RealTimeThenStall(u64),
+}
+
+/// How long a device may leave waiting samples untouched before it counts as gone.
+pub const STALL: Duration = Duration::from_millis(500);
+
+/// What an output's watch thread shares with it.
+#[derive(Clone)]
+struct Watch {
+    done: Arc<AtomicBool>,
+    lost: Arc<AtomicBool>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Watch {
+    fn new() -> Self {
+        Watch {
+            done: Arc::new(AtomicBool::new(false)),
+            lost: Arc::new(AtomicBool::new(false)),
+            stop: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// Starts the "audio-watch" thread over a second reader of the stream.
+    fn spawn(&self, reader: StreamReader) -> Result<(), AudioError> {
+        let w = self.clone();
+        std::thread::Builder::new()
+            .name("audio-watch".into())
+            .spawn(move || w.run(reader))
+            .map(|_| ())
+            .map_err(|_| AudioError::ThreadFailed)
+    }
+
+    fn run(self, mut reader: StreamReader) {
+        let clock = reader.clock();
+        let mut last = clock.samples_played();
+        let mut since = Instant::now();
+        loop {
+            if self.stop.load(Ordering::Acquire) || self.done.load(Ordering::Acquire) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+            let now = clock.samples_played();
+            if now != last || reader.pending() == 0 {
+                last = now;
+                since = Instant::now();
+            } else if since.elapsed() >= STALL {
+                break;
+            }
+        }
+        // The device has gone: play the rest silently on the wall clock.
+        self.lost.store(true, Ordering::Release);
+        let rate = reader.sample_rate().max(100) as usize;
+        let mut buf = vec![0.0f32; rate / 100];
+        let start = Instant::now();
+        let mut blocks = 0u32;
+        while !reader.is_done() && !self.stop.load(Ordering::Acquire) {
+            reader.pull(&mut buf);
+            blocks += 1;
+            let due = start + Duration::from_millis(10) * blocks;
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+        }
+        self.done.store(true, Ordering::Release);
+    }
 }
 
 /// What the mock device recorded.
@@ -76,6 +150,8 @@ enum Backend {
         thread: std::thread::JoinHandle<()>,
         log: Arc<Mutex<MockLog>>,
     },
+    /// Already waited for.
+    Closed,
 }
 
 /// An audio output playing one stream.
@@ -83,6 +159,7 @@ pub struct Output {
     backend: Backend,
     clock: PlaybackClock,
     done: Arc<AtomicBool>,
+    watch: Watch,
     started: Instant,
 }
 
@@ -91,12 +168,17 @@ struct RingSource {
     reader: StreamReader,
     rate: rodio::SampleRate,
     done: Arc<AtomicBool>,
+    lost: Arc<AtomicBool>,
 }
 
 impl Iterator for RingSource {
     type Item = rodio::Sample;
 
     fn next(&mut self) -> Option<rodio::Sample> {
+        // Taken over after the device stalled: should it come back, it plays nothing more.
+        if self.lost.load(Ordering::Relaxed) {
+            return None;
+        }
         match self.reader.next_sample() {
             Some(s) => Some(s),
             None if self.reader.is_done() => {
@@ -140,17 +222,21 @@ impl Output {
         sink.log_on_drop(false);
         let (writer, reader) = ring::stream(capacity, sample_rate);
         let clock = reader.clock();
-        let done = Arc::new(AtomicBool::new(false));
+        let watch = Watch::new();
+        let done = Arc::clone(&watch.done);
+        watch.spawn(reader.handover())?;
         sink.mixer().add(RingSource {
             reader,
             rate,
             done: Arc::clone(&done),
+            lost: Arc::clone(&watch.lost),
         });
         Ok((
             Output {
                 backend: Backend::Device(sink),
                 clock,
                 done,
+                watch,
                 started: Instant::now(),
             },
             writer,
@@ -166,9 +252,14 @@ impl Output {
     ) -> Result<(Output, StreamWriter), AudioError> {
         let (writer, mut reader) = ring::stream(capacity, sample_rate);
         let clock = reader.clock();
-        let done = Arc::new(AtomicBool::new(false));
+        let watch = Watch::new();
+        let done = Arc::clone(&watch.done);
+        if pace != Pace::AsFastAsPossible {
+            watch.spawn(reader.handover())?;
+        }
         let log = Arc::new(Mutex::new(MockLog::default()));
         let (log2, done2) = (Arc::clone(&log), Arc::clone(&done));
+        let lost = Arc::clone(&watch.lost);
         let block = (sample_rate as usize / 100).max(1);
         let thread = std::thread::Builder::new()
             .name("audio-mock".into())
@@ -176,8 +267,19 @@ impl Output {
                 let mut buf = vec![0.0f32; block];
                 let start = Instant::now();
                 let mut blocks = 0u32;
+                let mut played = 0u64;
                 loop {
+                    if let Pace::RealTimeThenStall(limit) = pace {
+                        if played >= limit {
+                            // The device is gone: no more calls, and no end of stream seen.
+                            return;
+                        }
+                    }
+                    if lost.load(Ordering::Relaxed) {
+                        return;
+                    }
                     let n = reader.pull(&mut buf);
+                    played += n as u64;
                     if n > 0 {
                         if let Ok(mut l) = log2.lock() {
                             if l.first_sample_at.is_none() {
@@ -190,7 +292,7 @@ impl Output {
                         break;
                     }
                     match pace {
-                        Pace::RealTime => {
+                        Pace::RealTime | Pace::RealTimeThenStall(_) => {
                             blocks += 1;
                             let due = start + Duration::from_millis(10) * blocks;
                             if let Some(wait) = due.checked_duration_since(Instant::now()) {
@@ -212,6 +314,7 @@ impl Output {
                 backend: Backend::Mock { thread, log },
                 clock,
                 done,
+                watch,
                 started: Instant::now(),
             },
             writer,
@@ -228,6 +331,11 @@ impl Output {
         self.done.load(Ordering::Acquire)
     }
 
+    /// Whether the device went away mid-stream and the rest plays silently on the wall clock.
+    pub fn device_lost(&self) -> bool {
+        self.watch.lost.load(Ordering::Acquire)
+    }
+
     /// Time from opening the output to its first real sample (mock only).
     pub fn first_sample_after(&self) -> Option<Duration> {
         match &self.backend {
@@ -236,20 +344,23 @@ impl Output {
                 .ok()
                 .and_then(|l| l.first_sample_at)
                 .map(|t| t.duration_since(self.started)),
-            Backend::Device(_) => None,
+            Backend::Device(_) | Backend::Closed => None,
         }
     }
 
     /// Waits until the stream ended (the writer finished or was dropped) and everything was
     /// played; returns what the mock device played (empty for a real device).
-    pub fn wait(self) -> Result<Vec<f32>, AudioError> {
-        match self.backend {
+    pub fn wait(mut self) -> Result<Vec<f32>, AudioError> {
+        while !self.done.load(Ordering::Acquire) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let backend = std::mem::replace(&mut self.backend, Backend::Closed);
+        match backend {
             Backend::Device(sink) => {
-                while !self.done.load(Ordering::Acquire) {
-                    std::thread::sleep(Duration::from_millis(5));
-                }
                 // Let the device's own buffer drain before closing it.
-                std::thread::sleep(Duration::from_millis(150));
+                if !self.device_lost() {
+                    std::thread::sleep(Duration::from_millis(150));
+                }
                 drop(sink);
                 Ok(Vec::new())
             }
@@ -258,6 +369,14 @@ impl Output {
                 let mut l = log.lock().map_err(|_| AudioError::ThreadFailed)?;
                 Ok(std::mem::take(&mut l.samples))
             }
+            Backend::Closed => Ok(Vec::new()),
         }
+    }
+}
+
+impl Drop for Output {
+    fn drop(&mut self) {
+        // The watch thread ends within one of its 20 ms naps.
+        self.watch.stop.store(true, Ordering::Release);
     }
 }

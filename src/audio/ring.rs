@@ -160,18 +160,46 @@ impl Drop for StreamWriter {
 impl StreamReader {
     /// Fills `out` with queued samples, padding with silence when the queue runs dry; returns
     /// how many real samples it took. Never blocks, locks or allocates.
+    ///
+    /// The samples are claimed by one compare-and-swap of the read index, so a second reader
+    /// made by [`StreamReader::handover`] may take over from a device that stopped calling
+    /// (each sample is still taken once, and counted once by the clock).
     pub fn pull(&mut self, out: &mut [f32]) -> usize {
         let cap = self.shared.slots.len();
-        let r = self.shared.read.load(Ordering::Relaxed);
-        let w = self.shared.written.load(Ordering::Acquire);
-        let n = (w - r).min(out.len());
-        for (i, o) in out[..n].iter_mut().enumerate() {
-            *o = f32::from_bits(self.shared.slots[(r + i) % cap].load(Ordering::Relaxed));
+        loop {
+            let r = self.shared.read.load(Ordering::Acquire);
+            let w = self.shared.written.load(Ordering::Acquire);
+            let n = (w - r).min(out.len());
+            for (i, o) in out[..n].iter_mut().enumerate() {
+                *o = f32::from_bits(self.shared.slots[(r + i) % cap].load(Ordering::Relaxed));
+            }
+            if self
+                .shared
+                .read
+                .compare_exchange(r, r + n, Ordering::AcqRel, Ordering::Acquire)
+                .is_ok()
+            {
+                out[n..].iter_mut().for_each(|o| *o = 0.0);
+                self.clock.advance(n as u64);
+                return n;
+            }
+            // Another reader took these samples first: read again from where it stopped.
         }
-        out[n..].iter_mut().for_each(|o| *o = 0.0);
-        self.shared.read.store(r + n, Ordering::Release);
-        self.clock.advance(n as u64);
-        n
+    }
+
+    /// A second reader of the same stream and clock, for taking over when the device that
+    /// holds this one has gone (see [`crate::audio::Output`]).
+    pub fn handover(&self) -> StreamReader {
+        StreamReader {
+            shared: Arc::clone(&self.shared),
+            clock: self.clock.clone(),
+        }
+    }
+
+    /// Samples queued but not yet taken.
+    pub fn pending(&self) -> usize {
+        let w = self.shared.written.load(Ordering::Acquire);
+        w - self.shared.read.load(Ordering::Acquire)
     }
 
     /// One sample, or `None` when nothing is queued (an underrun, or the end).

@@ -141,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect();
     for d in &docs {
         for w in &d.warnings {
-            eprintln!("warning: {w}");
+            super::warn(&w);
         }
     }
     let mut budget = talking_head::speech::SpeechBudget::default();

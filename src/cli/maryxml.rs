@@ -40,7 +40,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let frontend = Frontend::shared()?;
     let doc = frontend.process(&text, format, &emotion, &voice)?;
     for w in &doc.warnings {
-        eprintln!("warning: {w}");
+        super::warn(&w);
     }
     out!("{}", maryxml::write(&doc)?);
     Ok(())

@@ -109,6 +109,14 @@ fn is_broken_pipe(err: &anyhow::Error) -> bool {
     })
 }
 
+/// Prints a warning on one short line (long runs of input cut, long numbers compact).
+pub(crate) fn warn(w: &str) {
+    eprintln!(
+        "warning: {}",
+        talking_head::limits::tidy_message(&w.replace('\n', " "))
+    );
+}
+
 /// An error and its causes on one line.
 fn one_line(err: &anyhow::Error) -> String {
     let mut parts: Vec<String> = Vec::new();
@@ -125,7 +133,7 @@ fn one_line(err: &anyhow::Error) -> String {
 pub(crate) fn emotion_model() -> anyhow::Result<talking_head::emotion::EmotionModel> {
     let model = talking_head::emotion::EmotionModel::builtin()?;
     for w in &model.warnings {
-        eprintln!("warning: {w}");
+        warn(&w.to_string());
     }
     Ok(model)
 }

@@ -103,7 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let gpu = Gpu::new(&GpuOptions::from_env())?;
     let (mut renderer, warnings) = Renderer::offscreen(&gpu, look, &head)?;
     for w in warnings {
-        eprintln!("warning: {w}");
+        super::warn(&w);
     }
     let mut target = OffscreenTarget::new(&gpu.device, width, height)?;
     let mut camera = Camera::framing(&head, preset, &renderer.look().cameras);

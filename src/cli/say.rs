@@ -194,7 +194,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let mut budget = SpeechBudget::default();
             for (segments, warnings) in runs {
                 for w in warnings {
-                    eprintln!("warning: {w}");
+                    super::warn(&w);
                 }
                 budget.admit(&segments)?;
                 let Pcm { samples, .. } = voice.synthesize(&segments)?;

@@ -23,9 +23,11 @@ use crate::emotion::EmotionPoint;
 use crate::limits::compact;
 
 /// The range of a percentage setting (a delta such as `rate="+20%"`, or a percent pitch or
-/// range change): a slowing, lowering or narrowing to nothing at −100 %, ten times at
-/// +1000 %. Wider values are refused, so sums over nested elements stay finite.
-pub const PERCENT_RANGE: (f64, f64) = (-100.0, 1000.0);
+/// range change): ten times either way. (MARY's emotion rules go a little past −100 % for
+/// extreme emotions, e.g. an accent slope of −104 %; what such a setting computes is kept in
+/// range where it is used.) Wider values are refused, so sums over nested elements stay
+/// finite.
+pub const PERCENT_RANGE: (f64, f64) = (-1000.0, 1000.0);
 /// The largest change in semitones (four octaves either way).
 pub const MAX_SEMITONES: f64 = 48.0;
 /// The largest pitch, range or pitch change in Hz.
@@ -307,6 +309,11 @@ impl ProsodyAttrs {
             }
         };
         match self.pitch {
+            // An absolute pitch is a frequency a voice can have (and stays one once written
+            // with two decimals).
+            Some(PitchValue::Hz(x)) if x < 1.0 => {
+                return Err(format!("`pitch` {} Hz is below 1 Hz", compact(x)))
+            }
             Some(PitchValue::Percent(x)) => pct("pitch", x)?,
             Some(PitchValue::Semitones(x)) => st("pitch", x)?,
             Some(PitchValue::HzDelta(x) | PitchValue::Hz(x)) => hz("pitch", x)?,
