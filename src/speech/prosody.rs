@@ -37,7 +37,7 @@
 
 use super::document::{Boundary, Item, Ph, Phrase, Punct, Sentence, SentenceKind, Syl, Word};
 use super::english::English;
-use super::normalize::{NormSentence, Tok};
+use super::normalize::{NormSentence, NormWord, Tok};
 use super::pos::{is_content, tag, TagInput};
 use super::pronounce::{G2pMethod, Pronouncer, Pronunciation};
 use super::settings::{AccentShape, BoundaryType, Settings};
@@ -72,11 +72,38 @@ struct Pending {
     time_ms: Option<f64>,
 }
 
-/// Builds the symbolic prosody of one sentence.
+impl Pending {
+    fn at(bi: u8) -> Slot {
+        Slot::Boundary(Pending { bi, time_ms: None })
+    }
+}
+
+/// One place in the sentence while phrases are being found: a word (its index), a
+/// punctuation mark, or a boundary still to be realised.
+enum Slot {
+    Word(usize),
+    Punct(String),
+    Boundary(Pending),
+}
+
+/// The words of a sentence with what the later stages look them up by.
+struct Tagged {
+    /// Lower-case spelling of each word.
+    lowers: Vec<String>,
+    /// Part-of-speech tag of each word.
+    tags: Vec<&'static str>,
+}
+
+/// A phrase being assembled, with the indices of its words.
+type PhraseWords = (Phrase, Vec<usize>);
+
+/// Builds the symbolic prosody of one sentence: tags and pronounces the words, places the
+/// boundaries (punctuation, markup, then intermediate phrases and chunks in long stretches),
+/// chooses the accented words, groups the phrases and gives every accent and boundary its
+/// ToBI label.
 pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
     let en = p.english;
-    // 1. Tag the words.
-    let word_toks: Vec<&super::normalize::NormWord> = ns
+    let word_toks: Vec<&NormWord> = ns
         .tokens
         .iter()
         .filter_map(|t| match t {
@@ -84,6 +111,22 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             _ => None,
         })
         .collect();
+    let tagged = tag_words(&word_toks, en);
+    let words = pronounce_words(&word_toks, &tagged, p);
+    let slots = merge_neighbouring_boundaries(token_slots(&ns.tokens));
+    let slots = insert_phrase_breaks(slots, &words, &tagged, en);
+    let mut accented = accent_positions(&words, &tagged, en);
+    let final_bi = if ns.paragraph_end { 6 } else { 5 };
+    let mut phrases = group_phrases(slots, words, final_bi);
+    ensure_phrase_accents(&phrases, &mut accented, &tagged, en);
+    label_tones(&mut phrases, &accented, ns.kind);
+    let mut sentence = Sentence::new(ns.kind);
+    sentence.phrases = phrases.into_iter().map(|(p, _)| p).collect();
+    sentence
+}
+
+/// Stage 1: the part of speech of every word.
+fn tag_words(word_toks: &[&NormWord], en: &English) -> Tagged {
     let lowers: Vec<String> = word_toks
         .iter()
         .map(|w| w.text.to_ascii_lowercase())
@@ -99,10 +142,14 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
         })
         .collect();
     let tags = tag(&inputs, en);
+    Tagged { lowers, tags }
+}
 
-    // 2. Pronounce them.
+/// Stage 2: every word's syllables (markup's pronunciation, spelled out, or from the
+/// lexicon and letter-to-sound rules).
+fn pronounce_words(word_toks: &[&NormWord], tagged: &Tagged, p: &Pronouncer) -> Vec<Word> {
     let mut words: Vec<Word> = Vec::with_capacity(word_toks.len());
-    for ((w, lower), t) in word_toks.iter().zip(&lowers).zip(&tags) {
+    for ((w, lower), t) in word_toks.iter().zip(&tagged.lowers).zip(&tagged.tags) {
         let pron = if let Some(markup) = &w.pron {
             let mut syllables = syllabify(markup);
             assign_stress(&mut syllables, lower);
@@ -126,17 +173,17 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             emphasis: w.context.emphasis,
         });
     }
+    words
+}
 
-    // 3. Walk the tokens: items and boundaries.
-    enum Slot {
-        Word(usize),
-        Punct(String),
-        Boundary(Pending),
-    }
+/// Stage 3: the tokens as words, punctuation and the boundaries that punctuation and markup
+/// breaks place (a break of index 0 suppresses the boundary punctuation just placed, and the
+/// next one).
+fn token_slots(tokens: &[Tok]) -> Vec<Slot> {
     let mut slots: Vec<Slot> = Vec::new();
     let mut wi = 0usize;
     let mut suppress = false;
-    for t in &ns.tokens {
+    for t in tokens {
         match t {
             Tok::Word(_) => {
                 slots.push(Slot::Word(wi));
@@ -146,17 +193,11 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             Tok::Punct { text, phrase_break } => {
                 let opening = matches!(text.as_str(), "(" | "[");
                 if opening && wi > 0 && !suppress {
-                    slots.push(Slot::Boundary(Pending {
-                        bi: 4,
-                        time_ms: None,
-                    }));
+                    slots.push(Pending::at(4));
                 }
                 slots.push(Slot::Punct(text.clone()));
                 if *phrase_break && !opening && wi > 0 && !suppress {
-                    slots.push(Slot::Boundary(Pending {
-                        bi: 4,
-                        time_ms: None,
-                    }));
+                    slots.push(Pending::at(4));
                 }
             }
             Tok::Break {
@@ -180,7 +221,12 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             }
         }
     }
-    // Merge neighbouring boundaries (keep the strongest and any explicit time).
+    slots
+}
+
+/// Boundaries with no word between them become one: the strongest index, the explicit
+/// times added.
+fn merge_neighbouring_boundaries(slots: Vec<Slot>) -> Vec<Slot> {
     let mut merged: Vec<Slot> = Vec::with_capacity(slots.len());
     for s in slots {
         if let Slot::Boundary(b) = &s {
@@ -203,34 +249,48 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
         }
         merged.push(s);
     }
-    let mut slots = merged;
+    merged
+}
 
-    // 4. Intermediate phrases and chunks inside long stretches.
-    let n_words = words.len();
+/// Whether a word (its tag and spelling) may open a clause.
+fn is_clause_word(t: &str, lower: &str) -> bool {
+    t == "CC"
+        || matches!(t, "WDT" | "WP" | "WRB")
+        || matches!(
+            lower,
+            "because" | "although" | "though" | "unless" | "whereas" | "while" | "but"
+        )
+}
+
+/// Words from `from` up to the next boundary of index 3 or more.
+fn words_left_from(slots: &[Slot], from: usize) -> usize {
+    slots[from..]
+        .iter()
+        .take_while(|s| !matches!(s, Slot::Boundary(b) if b.bi >= 3))
+        .filter(|s| matches!(s, Slot::Word(_)))
+        .count()
+}
+
+/// Stage 4: intermediate phrases (bi 3) before clause words after six words or function
+/// words after fourteen, and chunks (bi 2) before prepositions after four, inside long
+/// stretches; never inside an expanded token.
+fn insert_phrase_breaks(
+    mut slots: Vec<Slot>,
+    words: &[Word],
+    tagged: &Tagged,
+    en: &English,
+) -> Vec<Slot> {
     let mut since_ip = 0usize; // words since the last boundary of index >= 3
     let mut since_any = 0usize;
     let mut out: Vec<Slot> = Vec::with_capacity(slots.len() + 8);
-    let words_left_from = |slots: &[Slot], from: usize| -> usize {
-        slots[from..]
-            .iter()
-            .take_while(|s| !matches!(s, Slot::Boundary(b) if b.bi >= 3))
-            .filter(|s| matches!(s, Slot::Word(_)))
-            .count()
-    };
-    let slots_len = slots.len();
-    for idx in 0..slots_len {
+    for idx in 0..slots.len() {
         let s = std::mem::replace(&mut slots[idx], Slot::Punct(String::new()));
         match &s {
             Slot::Word(i) => {
-                let lower = &lowers[*i];
-                let t = tags[*i];
+                let lower = &tagged.lowers[*i];
+                let t = tagged.tags[*i];
                 let left = words_left_from(&slots, idx + 1) + 1;
-                let clause_word = t == "CC"
-                    || matches!(t, "WDT" | "WP" | "WRB")
-                    || matches!(
-                        lower.as_str(),
-                        "because" | "although" | "though" | "unless" | "whereas" | "while" | "but"
-                    );
+                let clause_word = is_clause_word(t, lower);
                 let in_mtu_middle =
                     *i > 0 && words[*i].mtu.is_some() && words[*i].mtu == words[*i - 1].mtu;
                 if !in_mtu_middle
@@ -239,10 +299,7 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
                     && ((clause_word && since_ip >= IP_AFTER_WORDS)
                         || (since_ip >= IP_FORCED_WORDS && is_function(en, lower)))
                 {
-                    out.push(Slot::Boundary(Pending {
-                        bi: 3,
-                        time_ms: None,
-                    }));
+                    out.push(Pending::at(3));
                     since_ip = 0;
                     since_any = 0;
                 } else if !in_mtu_middle
@@ -250,17 +307,11 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
                     && left >= 2
                     && matches!(t, "IN" | "TO" | "CC" | "WDT" | "WP" | "WRB")
                 {
-                    out.push(Slot::Boundary(Pending {
-                        bi: 2,
-                        time_ms: None,
-                    }));
+                    out.push(Pending::at(2));
                     since_any = 0;
                 }
                 if !in_mtu_middle && since_ip >= IP_FORCED_WORDS + 4 && left >= 2 {
-                    out.push(Slot::Boundary(Pending {
-                        bi: 3,
-                        time_ms: None,
-                    }));
+                    out.push(Pending::at(3));
                     since_ip = 0;
                     since_any = 0;
                 }
@@ -277,19 +328,21 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
         }
         out.push(s);
     }
-    let _ = n_words;
+    out
+}
 
-    // 5. Accent positions.
+/// Stage 5: which words carry an accent: markup's emphasis, else content words; an
+/// expanded token (a number, a date) keeps only the accent of its last word.
+fn accent_positions(words: &[Word], tagged: &Tagged, en: &English) -> Vec<bool> {
     let mut accented: Vec<bool> = words
         .iter()
-        .zip(&lowers)
-        .zip(&tags)
+        .zip(&tagged.lowers)
+        .zip(&tagged.tags)
         .map(|((w, l), t)| match w.emphasis {
             Some(e) => e,
             None => is_content(t) && !is_function(en, l) && !w.syllables.is_empty(),
         })
         .collect();
-    // An expanded token (a number, a date) keeps only the accent of its last word.
     for i in 0..words.len() {
         if words[i].emphasis.is_none() {
             if let Some(m) = &words[i].mtu {
@@ -303,15 +356,17 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             }
         }
     }
+    accented
+}
 
-    // 6. Phrases.
-    let final_bi = if ns.paragraph_end { 6 } else { 5 };
-    let mut sentence = Sentence::new(ns.kind);
+/// Stage 6: the slots grouped into phrases at boundaries of index 3 or more (weaker ones
+/// stay inside as breaks); the last phrase ends the sentence with `final_bi`.
+fn group_phrases(slots: Vec<Slot>, words: Vec<Word>, final_bi: u8) -> Vec<PhraseWords> {
     let mut phrase = Phrase::default();
     let mut phrase_words: Vec<usize> = Vec::new();
-    let mut all_phrases: Vec<(Phrase, Vec<usize>)> = Vec::new();
+    let mut all_phrases: Vec<PhraseWords> = Vec::new();
     let mut word_store: Vec<Option<Word>> = words.into_iter().map(Some).collect();
-    for s in out {
+    for s in slots {
         match s {
             Slot::Word(i) => {
                 if let Some(w) = word_store[i].take() {
@@ -347,7 +402,6 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
     if !phrase.items.is_empty() || all_phrases.is_empty() {
         all_phrases.push((phrase, phrase_words));
     }
-    // The last phrase ends the sentence.
     if let Some((last, _)) = all_phrases.last_mut() {
         let explicit = last.boundary.as_ref().and_then(|b| b.duration_ms);
         last.boundary = Some(Boundary {
@@ -356,15 +410,22 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             duration_ms: explicit,
         });
     }
+    all_phrases
+}
 
-    // Every phrase with words has an accent: else its best candidate, the last word that is
-    // not a function word (or its last word).
-    for (ph, idxs) in &all_phrases {
-        let _ = ph;
+/// Every phrase with words has an accent: else its best candidate, the last word that is
+/// not a function word (or its last word), unless markup took the emphasis away.
+fn ensure_phrase_accents(
+    phrases: &[PhraseWords],
+    accented: &mut [bool],
+    tagged: &Tagged,
+    en: &English,
+) {
+    for (_, idxs) in phrases {
         if idxs.iter().any(|&i| accented[i]) || idxs.is_empty() {
             continue;
         }
-        let allowed = |i: usize| tags_allow(&lowers[i], tags[i], en);
+        let allowed = |i: usize| tags_allow(&tagged.lowers[i], tagged.tags[i], en);
         let best = idxs
             .iter()
             .rev()
@@ -372,76 +433,93 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             .find(|&i| allowed(i))
             .or_else(|| idxs.last().copied());
         if let Some(b) = best {
-            if !matches!(word_emphasis(&all_phrases, b), Some(false)) {
+            if !matches!(word_emphasis(phrases, b), Some(false)) {
                 accented[b] = true;
             }
         }
     }
+}
 
-    // 7. Accent types (from the end, for alternation) and boundary tones.
+/// The boundary tone of a phrase: the sentence-final one by sentence type, the others by
+/// the emotion's preferred boundary type.
+fn boundary_tone(
+    is_last: bool,
+    kind: SentenceKind,
+    breakindex: u8,
+    preferred: Option<BoundaryType>,
+) -> &'static str {
+    if is_last {
+        match kind {
+            SentenceKind::Question => "H-H%",
+            SentenceKind::Continuation => "L-H%",
+            _ => "L-L%",
+        }
+    } else if breakindex >= 4 {
+        match preferred {
+            Some(BoundaryType::High) => "H-H%",
+            Some(BoundaryType::Low) => "L-L%",
+            None => "L-H%",
+        }
+    } else {
+        match preferred {
+            Some(BoundaryType::Low) => "L-",
+            _ => "H-",
+        }
+    }
+}
+
+/// The pitch accent of an accented word from the emotion's preferred shape; alternation
+/// runs from the end of the sentence, through `last_alternating`.
+fn accent_label(
+    shape: Option<AccentShape>,
+    last_alternating: &mut Option<&'static str>,
+) -> &'static str {
+    match shape {
+        Some(AccentShape::Rising) => "L+H*",
+        Some(AccentShape::Falling) => "H+L*",
+        Some(AccentShape::Alternating) => {
+            let l = if *last_alternating == Some("H*") {
+                "L*"
+            } else {
+                "H*"
+            };
+            *last_alternating = Some(l);
+            l
+        }
+        None => "H*",
+    }
+}
+
+/// Stage 7: accent types (from the end, for alternation) and boundary tones. The nucleus of
+/// a yes/no question is low, so that the final rise is heard.
+fn label_tones(phrases: &mut [PhraseWords], accented: &[bool], kind: SentenceKind) {
     let mut last_alternating: Option<&'static str> = None;
-    let n_phr = all_phrases.len();
-    for (pi, (ph, idxs)) in all_phrases.iter_mut().enumerate().rev() {
-        // Boundary tone.
+    let n_phr = phrases.len();
+    for (pi, (ph, idxs)) in phrases.iter_mut().enumerate().rev() {
+        let is_last = pi + 1 == n_phr;
         let last_settings = ph
             .words()
             .last()
             .map(|w| Settings::of(&w.prosody))
             .unwrap_or_default();
         if let Some(b) = ph.boundary.as_mut() {
-            b.tone = Some(
-                if pi + 1 == n_phr {
-                    match ns.kind {
-                        SentenceKind::Question => "H-H%",
-                        SentenceKind::Continuation => "L-H%",
-                        _ => "L-L%",
-                    }
-                } else if b.breakindex >= 4 {
-                    match last_settings.boundary_type {
-                        Some(BoundaryType::High) => "H-H%",
-                        Some(BoundaryType::Low) => "L-L%",
-                        None => "L-H%",
-                    }
-                } else {
-                    match last_settings.boundary_type {
-                        Some(BoundaryType::Low) => "L-",
-                        _ => "H-",
-                    }
-                }
-                .to_string(),
-            );
+            let tone = boundary_tone(is_last, kind, b.breakindex, last_settings.boundary_type);
+            b.tone = Some(tone.to_string());
         }
         let mut k = idxs.len();
         let mut nucleus_done = false;
         for item in ph.items.iter_mut().rev() {
             let Item::Word(w) = item else { continue };
             k -= 1;
-            let i = idxs[k];
-            if !accented[i] {
+            if !accented[idxs[k]] {
                 continue;
             }
-            let shape = Settings::of(&w.prosody).accent_shape;
-            // The nucleus of a yes/no question is low, so that the final rise is heard.
-            let question_nucleus =
-                pi + 1 == n_phr && ns.kind == SentenceKind::Question && !nucleus_done;
+            let question_nucleus = is_last && kind == SentenceKind::Question && !nucleus_done;
             nucleus_done = true;
-            let label: &'static str = if question_nucleus {
+            let label = if question_nucleus {
                 "L*"
             } else {
-                match shape {
-                    Some(AccentShape::Rising) => "L+H*",
-                    Some(AccentShape::Falling) => "H+L*",
-                    Some(AccentShape::Alternating) => {
-                        let l = if last_alternating == Some("H*") {
-                            "L*"
-                        } else {
-                            "H*"
-                        };
-                        last_alternating = Some(l);
-                        l
-                    }
-                    None => "H*",
-                }
+                accent_label(Settings::of(&w.prosody).accent_shape, &mut last_alternating)
             };
             if let Some(si) = w.stressed_syllable() {
                 w.syllables[si].accent = Some(label.to_string());
@@ -449,15 +527,13 @@ pub fn build_sentence(ns: &NormSentence, p: &Pronouncer) -> Sentence {
             }
         }
     }
-    sentence.phrases = all_phrases.into_iter().map(|(p, _)| p).collect();
-    sentence
 }
 
 fn tags_allow(lower: &str, t: &str, en: &English) -> bool {
     is_content(t) && !is_function(en, lower)
 }
 
-fn word_emphasis(phrases: &[(Phrase, Vec<usize>)], index: usize) -> Option<bool> {
+fn word_emphasis(phrases: &[PhraseWords], index: usize) -> Option<bool> {
     for (p, idxs) in phrases {
         if let Some(k) = idxs.iter().position(|&i| i == index) {
             return p.words().nth(k).and_then(|w| w.emphasis);
