@@ -376,35 +376,61 @@ impl Noise {
     }
 }
 
-/// Renders units with their chosen diphones into `n_out` samples at the database's rate.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn render(
-    db: &DiphoneDb,
-    cfg: &VoiceConfig,
-    bounds: &Boundaries,
-    segments: &[Segment],
-    units: &[Unit],
-    choices: &[Choice],
-    contour: &Contour,
-    n_out: usize,
-) -> Vec<f32> {
-    let rate = f64::from(db.sample_rate);
-    let order = db.order;
+/// What one rendering reads: the voice and its data, the units with their chosen diphones,
+/// and the F0 contour.
+pub(crate) struct RenderInput<'a> {
+    /// The voice's diphone database.
+    pub db: &'a DiphoneDb,
+    /// The voice's configuration.
+    pub cfg: &'a VoiceConfig,
+    /// The database's diphone boundaries.
+    pub bounds: &'a Boundaries,
+    /// The segments the units realise (volume, emotion).
+    pub segments: &'a [Segment],
+    /// The units, one per phone.
+    pub units: &'a [Unit],
+    /// The diphone chosen between each two units (one more than the units).
+    pub choices: &'a [Choice],
+    /// The F0 contour over the output.
+    pub contour: &'a Contour,
+}
+
+/// Renders units with their chosen diphones into `n_out` samples at the database's rate:
+/// the stages of the module's documentation in order.
+pub(crate) fn render(input: &RenderInput, n_out: usize) -> Vec<f32> {
     let mut out = vec![0.0f32; n_out];
-    if n_out == 0 || units.is_empty() {
+    if n_out == 0 || input.units.is_empty() {
         return out;
     }
     // Diphone of each choice (choices are validated to exist).
-    let all = db.diphones();
-    let index: Vec<usize> = choices
+    let index: Vec<usize> = input
+        .choices
         .iter()
-        .map(|c| db.index_of(&c.used).unwrap_or(0))
+        .map(|c| input.db.index_of(&c.used).unwrap_or(0))
         .collect();
+    let (pieces, joins) = lay_pieces(input, &index);
+    let total_s = n_out as f64 / f64::from(input.db.sample_rate);
+    let marks = pitch_marks(input, &pieces, total_s);
+    let coefs = mark_filters(input, &marks, &pieces, &joins);
+    let positions: Vec<i64> = marks
+        .iter()
+        .map(|m| (m.t * f64::from(input.db.sample_rate)).round() as i64)
+        .collect();
+    excite(input, &marks, &pieces, &positions, &mut out);
+    filter_marks(&mut out, &positions, &coefs, input.db.order);
+    gain_gate_limit(input, &mut out);
+    out
+}
 
-    // 1. Pieces and joins.
-    let mut pieces: Vec<Piece> = Vec::with_capacity(units.len() * 2);
-    let mut joins: Vec<Join> = Vec::with_capacity(units.len());
-    for (u, unit) in units.iter().enumerate() {
+/// Stage 1: every unit's two half-diphones placed on the output time-line (the unit's time
+/// shared in proportion to their recorded lengths), and the join between them.
+fn lay_pieces(input: &RenderInput, index: &[usize]) -> (Vec<Piece>, Vec<Join>) {
+    let (db, cfg, bounds) = (input.db, input.cfg, input.bounds);
+    let all = db.diphones();
+    let order = db.order;
+    let mut pieces: Vec<Piece> = Vec::with_capacity(input.units.len() * 2);
+    let mut joins: Vec<Join> = Vec::with_capacity(input.units.len());
+    for (u, unit) in input.units.iter().enumerate() {
         let da = &all[index[u]];
         let db_ = &all[index[u + 1]];
         let (ba, bb) = (
@@ -452,9 +478,13 @@ pub(crate) fn render(
             delta: kr.iter().zip(&kl).map(|(r, l)| r - l).collect(),
         });
     }
-    let total_s = n_out as f64 / rate;
+    (pieces, joins)
+}
 
-    // 2. Pitch marks.
+/// Stage 2: output pitch marks from time 0 to `total_s`: one period of the contour apart in
+/// voiced units, as far apart as the recorded marks elsewhere.
+fn pitch_marks(input: &RenderInput, pieces: &[Piece], total_s: f64) -> Vec<Mark> {
+    let all = input.db.diphones();
     let mut marks: Vec<Mark> = Vec::with_capacity((total_s * 150.0) as usize + 8);
     let mut t = 0.0f64;
     let mut p = 0usize;
@@ -466,11 +496,11 @@ pub(crate) fn render(
         let d = &all[piece.diphone];
         let s = piece.source_time(t);
         let frame = nearest_frame(d, piece.frame_lo, piece.frame_hi, s);
-        let unit = &units[piece.unit];
+        let unit = &input.units[piece.unit];
         let voiced = unit.phone.is_voiced() && !unit.is_pause();
         let period = if voiced {
-            let first = 1.0 / contour.at(t);
-            1.0 / contour.at(t + 0.5 * first)
+            let first = 1.0 / input.contour.at(t);
+            1.0 / input.contour.at(t + 0.5 * first)
         } else {
             let m = &d.marks_s;
             let gap = if frame + 1 < m.len() {
@@ -490,8 +520,15 @@ pub(crate) fn render(
         });
         t += period;
     }
+    marks
+}
 
-    // 3. Filters per mark (reflection → predictor), with join smoothing.
+/// Stage 3: each mark's predictor (from its frame's reflection coefficients, with the
+/// filter difference at nearby joins spread over their half-widths), `order` values a mark.
+fn mark_filters(input: &RenderInput, marks: &[Mark], pieces: &[Piece], joins: &[Join]) -> Vec<f32> {
+    let db = input.db;
+    let all = db.diphones();
+    let order = db.order;
     let mut coefs = vec![0.0f32; marks.len() * order];
     let mut k = vec![0.0f32; order];
     let mut jp = 0usize;
@@ -517,34 +554,105 @@ pub(crate) fn render(
         }
         lpc::reflection_to_predictor_into(&k, &mut coefs[j * order..(j + 1) * order]);
     }
+    coefs
+}
 
-    // 4. Excitation by overlap-add.
-    let positions: Vec<i64> = marks.iter().map(|m| (m.t * rate).round() as i64).collect();
+/// The mean power of the window of a mark (halves `left` and `right` samples).
+fn windowed_power(left: i64, right: i64, len: usize) -> f32 {
+    (-left..right)
+        .map(|tau| window(tau, left, right).powi(2))
+        .sum::<f32>()
+        / len.max(1) as f32
+}
+
+/// A stretched unvoiced frame: repeating its noise would make it periodic (a buzz at the
+/// frame rate), so the windowed residual in `scratch` becomes fresh noise of the same level,
+/// shaped by the same window.
+fn refresh_noise(scratch: &mut [f32], energy: f32, left: i64, right: i64, noise: &mut Noise) {
+    let rms = (energy / scratch.len().max(1) as f32).sqrt();
+    let sigma = rms / windowed_power(left, right, scratch.len()).max(1e-6).sqrt();
+    for (i, v) in scratch.iter_mut().enumerate() {
+        *v = sigma * window(i as i64 - left, left, right) * noise.next();
+    }
+}
+
+/// The emotion's colour on a voiced excitation: breath noise at low activation (of the
+/// residual's level, windowed so it stays pitch-synchronous) and a first-order shelf that
+/// tilts the spectrum with activation.
+fn colour_voiced(
+    scratch: &mut [f32],
+    energy: f32,
+    (left, right): (i64, i64),
+    activation: f32,
+    quality: &super::config::Quality,
+    noise: &mut Noise,
+) {
+    let breath = quality.breathiness_at_full_passivity * (-activation / 100.0).max(0.0);
+    if breath > 0.0 {
+        let sigma = (energy
+            / scratch.len().max(1) as f32
+            / windowed_power(left, right, scratch.len()).max(1e-6))
+        .sqrt();
+        let keep = (1.0 - breath * breath).sqrt();
+        for (i, v) in scratch.iter_mut().enumerate() {
+            let w = window(i as i64 - left, left, right);
+            *v = keep * *v + breath * sigma * w * noise.next();
+        }
+    }
+    let tilt_db = quality.tilt_db_at_full_activation * activation / 100.0;
+    if tilt_db != 0.0 {
+        let g = 10f32.powf(tilt_db / 20.0) - 1.0;
+        let mut prev = 0.0f32;
+        for v in scratch.iter_mut() {
+            let x = *v;
+            *v = x + 0.5 * g * (x - prev);
+            prev = x;
+        }
+    }
+}
+
+/// The recorded sample positions of a diphone frame's mark and its neighbours (the
+/// residual's ends beyond the first and last frame).
+fn recorded_marks(d: &Diphone, frame: usize, rate: f64, residual_len: usize) -> (i64, i64, i64) {
+    let at = |f: usize| (f64::from(d.marks_s[f]) * rate).round() as i64;
+    let q = at(frame);
+    let q_prev = if frame > 0 { at(frame - 1) } else { 0 };
+    let q_next = if frame + 1 < d.frames() {
+        at(frame + 1)
+    } else {
+        residual_len as i64
+    };
+    (q_prev, q, q_next)
+}
+
+/// Stage 4: the excitation by overlap-add: around each output mark its frame's recorded
+/// residual, windowed by the shorter of the recorded and output periods on each side,
+/// coloured by the emotion and scaled by the segment's volume.
+fn excite(
+    input: &RenderInput,
+    marks: &[Mark],
+    pieces: &[Piece],
+    positions: &[i64],
+    out: &mut [f32],
+) {
+    let db = input.db;
+    let all = db.diphones();
+    let rate = f64::from(db.sample_rate);
+    let n_out = out.len();
     let mut noise = Noise(0x2545_f491);
     let mut scratch: Vec<f32> = Vec::with_capacity(1024);
-    let quality = cfg.quality;
     for (j, m) in marks.iter().enumerate() {
         let piece = &pieces[m.piece];
         let d = &all[piece.diphone];
-        let unit = &units[piece.unit];
-        let seg = unit.segment.and_then(|s| segments.get(s));
+        let unit = &input.units[piece.unit];
+        let seg = unit.segment.and_then(|s| input.segments.get(s));
         let volume = seg.map_or(50.0, |s| s.volume.clamp(0.0, 100.0)) / 50.0;
         if volume <= 0.0 {
             continue;
         }
         let residual = db.residual(d);
-        let src_rate = rate; // residuals share the database rate
-        let q = (f64::from(d.marks_s[m.frame]) * src_rate).round() as i64;
-        let q_prev = if m.frame > 0 {
-            (f64::from(d.marks_s[m.frame - 1]) * src_rate).round() as i64
-        } else {
-            0
-        };
-        let q_next = if m.frame + 1 < d.frames() {
-            (f64::from(d.marks_s[m.frame + 1]) * src_rate).round() as i64
-        } else {
-            residual.len() as i64
-        };
+        // Residuals share the database rate.
+        let (q_prev, q, q_next) = recorded_marks(d, m.frame, rate, residual.len());
         let pj = positions[j];
         let p_prev = if j > 0 {
             positions[j - 1]
@@ -571,51 +679,21 @@ pub(crate) fn render(
             prev.frame == m.frame && pieces[prev.piece].diphone == piece.diphone
         };
         if !m.voiced && repeated {
-            // A stretched unvoiced frame: repeating its noise would make it periodic (a buzz
-            // at the frame rate). Use fresh noise of the same level, shaped by the same window.
-            let rms = (energy / scratch.len().max(1) as f32).sqrt();
-            let windowed_power: f32 = (-left..right)
-                .map(|tau| {
-                    let w = window(tau, left, right);
-                    w * w
-                })
-                .sum::<f32>()
-                / scratch.len().max(1) as f32;
-            let sigma = rms / windowed_power.max(1e-6).sqrt();
-            for (i, v) in scratch.iter_mut().enumerate() {
-                *v = sigma * window(i as i64 - left, left, right) * noise.next();
-            }
+            refresh_noise(&mut scratch, energy, left, right, &mut noise);
         }
         if m.voiced {
             let activation = seg
                 .map_or(0.0, |s| s.emotion.activation)
                 .clamp(-100.0, 100.0) as f32;
-            let breath = quality.breathiness_at_full_passivity * (-activation / 100.0).max(0.0);
-            if breath > 0.0 {
-                // Noise of the residual's level (before windowing), shaped by the window.
-                let windowed_power: f32 = (-left..right)
-                    .map(|tau| window(tau, left, right).powi(2))
-                    .sum::<f32>()
-                    / scratch.len().max(1) as f32;
-                let sigma =
-                    (energy / scratch.len().max(1) as f32 / windowed_power.max(1e-6)).sqrt();
-                let keep = (1.0 - breath * breath).sqrt();
-                for (i, v) in scratch.iter_mut().enumerate() {
-                    // Noise shaped by the same window so it stays pitch-synchronous.
-                    let w = window(i as i64 - left, left, right);
-                    *v = keep * *v + breath * sigma * w * noise.next();
-                }
-            }
-            let tilt_db = quality.tilt_db_at_full_activation * activation / 100.0;
-            if tilt_db != 0.0 {
-                let g = 10f32.powf(tilt_db / 20.0) - 1.0;
-                let mut prev = 0.0f32;
-                for v in scratch.iter_mut() {
-                    let x = *v;
-                    *v = x + 0.5 * g * (x - prev);
-                    prev = x;
-                }
-            }
+            let window_halves = (left, right);
+            colour_voiced(
+                &mut scratch,
+                energy,
+                window_halves,
+                activation,
+                &input.cfg.quality,
+                &mut noise,
+            );
         }
         let start = pj - left;
         for (i, v) in scratch.iter().enumerate() {
@@ -625,29 +703,40 @@ pub(crate) fn render(
             }
         }
     }
+}
 
-    // 5. All-pole filter, one predictor per mark.
-    for j in 0..marks.len() {
+/// Stage 5: the all-pole filter, each mark's predictor from half-way after the previous
+/// mark to half-way before the next.
+fn filter_marks(out: &mut [f32], positions: &[i64], coefs: &[f32], order: usize) {
+    let n_out = out.len();
+    let n = positions.len();
+    for j in 0..n {
         let from = if j == 0 {
             0
         } else {
             ((positions[j - 1] + positions[j]) / 2).clamp(0, n_out as i64) as usize
         };
-        let to = if j + 1 == marks.len() {
+        let to = if j + 1 == n {
             n_out
         } else {
             ((positions[j] + positions[j + 1]) / 2).clamp(0, n_out as i64) as usize
         };
         if to > from {
-            lpc::filter_in_place(&mut out, from..to, &coefs[j * order..(j + 1) * order]);
+            lpc::filter_in_place(out, from..to, &coefs[j * order..(j + 1) * order]);
         }
     }
+}
 
-    // 6. Gain, pause gate, limiter.
-    let scale = cfg.gain / 32768.0;
+/// Stage 6: the voice's gain, silence inside pauses (faded over 5 ms at their edges next to
+/// speech), and a soft limiter above 0.9.
+fn gain_gate_limit(input: &RenderInput, out: &mut [f32]) {
+    let rate = f64::from(input.db.sample_rate);
+    let n_out = out.len();
+    let scale = input.cfg.gain / 32768.0;
     for v in out.iter_mut() {
         *v *= scale;
     }
+    let units = input.units;
     for (u, unit) in units.iter().enumerate() {
         if !unit.is_pause() {
             continue;
@@ -678,5 +767,4 @@ pub(crate) fn render(
             *v = v.signum() * (0.9 + 0.1 * ((a - 0.9) / 0.1).tanh());
         }
     }
-    out
 }

@@ -265,16 +265,16 @@ impl Synthesizer for DiphoneVoice {
             })
             .collect();
         let contour = engine::Contour::new(points, f64::from(self.config.f0_default_hz));
-        let samples = engine::render(
-            &self.db,
-            &self.config,
-            &self.bounds,
+        let input = engine::RenderInput {
+            db: &self.db,
+            cfg: &self.config,
+            bounds: &self.bounds,
             segments,
-            &plan.units,
-            &plan.choices,
-            &contour,
-            n,
-        );
+            units: &plan.units,
+            choices: &plan.choices,
+            contour: &contour,
+        };
+        let samples = engine::render(&input, n);
         Ok(Pcm {
             sample_rate: rate,
             samples,
