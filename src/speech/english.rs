@@ -13,6 +13,8 @@
 //! ```
 
 use super::error::SpeechError;
+use super::lexicon::LexPhone;
+use super::pronounce::parse_arpabet;
 use serde::Deserialize;
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -147,6 +149,25 @@ struct EnglishFile {
     auxiliaries: HashMap<String, Vec<String>>,
     heteronyms: HashMap<String, Heteronym>,
     words: HashMap<String, String>,
+    suffixes: Vec<SuffixSpec>,
+}
+
+/// A regular ending as the data file writes it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SuffixSpec {
+    ending: String,
+    phones: String,
+}
+
+/// A regular ending that morphology strips to find a known stem, and what it adds to the
+/// stem's pronunciation.
+#[derive(Debug, Clone)]
+pub struct Suffix {
+    /// The ending's letters (`ing`).
+    pub ending: String,
+    /// The phones it adds, unstressed.
+    pub phones: Vec<LexPhone>,
 }
 
 /// The English text data.
@@ -178,6 +199,8 @@ pub struct English {
     pub heteronyms: HashMap<String, Heteronym>,
     /// Extra dictionary words (ARPAbet).
     pub words: HashMap<String, String>,
+    /// Regular endings, in the order morphology tries them.
+    pub suffixes: Vec<Suffix>,
     function: HashMap<String, &'static str>,
     auxiliary: HashMap<String, &'static str>,
 }
@@ -251,7 +274,26 @@ impl English {
                 auxiliary.insert(w.clone(), intern(tag));
             }
         }
+        let suffixes = f
+            .suffixes
+            .into_iter()
+            .map(|s| {
+                let phones = parse_arpabet(&s.phones)
+                    .map_err(|e| SpeechError::data(file, format!("suffix `{}`: {e}", s.ending)))?;
+                if s.ending.is_empty() || phones.is_empty() {
+                    return Err(SpeechError::data(
+                        file,
+                        format!("suffix `{}` needs an ending and phones", s.ending),
+                    ));
+                }
+                Ok(Suffix {
+                    ending: s.ending,
+                    phones,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(English {
+            suffixes,
             numbers: f.numbers,
             dates: f.dates,
             currency: f.currency,

@@ -223,168 +223,38 @@ impl Pronouncer {
     /// A known stem with a regular ending (`-s`, `-ed`, `-ing`, `-er`, `-ly`, …) or two
     /// known words run together.
     fn morphology(&self, w: &str, pos: &str) -> Option<Vec<LexPhone>> {
-        use Phone::*;
-        let endings: &[(&str, &[LexPhone])] = &[
-            (
-                "ing",
-                &[
-                    LexPhone {
-                        phone: Ih,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Ng,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "ers",
-                &[
-                    LexPhone {
-                        phone: Er,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Z,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "er",
-                &[LexPhone {
-                    phone: Er,
-                    stress: 0,
-                }],
-            ),
-            (
-                "est",
-                &[
-                    LexPhone {
-                        phone: Ah,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: S,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: T,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "ly",
-                &[
-                    LexPhone {
-                        phone: L,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Iy,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "ness",
-                &[
-                    LexPhone {
-                        phone: N,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Ah,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: S,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "ment",
-                &[
-                    LexPhone {
-                        phone: M,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Ah,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: N,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: T,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "ful",
-                &[
-                    LexPhone {
-                        phone: F,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Ah,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: L,
-                        stress: 0,
-                    },
-                ],
-            ),
-            (
-                "less",
-                &[
-                    LexPhone {
-                        phone: L,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: Ah,
-                        stress: 0,
-                    },
-                    LexPhone {
-                        phone: S,
-                        stress: 0,
-                    },
-                ],
-            ),
-        ];
-        for (ending, phones) in endings {
-            if let Some(stem) = w.strip_suffix(ending) {
-                if stem.len() < 3 {
-                    continue;
-                }
-                let mut cands = vec![stem.to_string(), format!("{stem}e")];
-                let b = stem.as_bytes();
-                if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
-                    cands.push(stem[..stem.len() - 1].to_string());
-                }
-                if let Some(s) = stem.strip_suffix('i') {
-                    cands.push(format!("{s}y"));
-                }
-                for c in cands {
-                    if let Some(mut p) = self.known(&c, pos) {
-                        p.extend_from_slice(phones);
-                        return Some(p);
-                    }
+        self.with_suffix(w, pos)
+            .or_else(|| self.with_plural_s(w))
+            .or_else(|| self.with_past_ed(w))
+            .or_else(|| self.compound(w))
+    }
+
+    /// A known stem (of at least three letters) with one of the data's regular endings
+    /// (`suffixes` in `assets/lexicon/english.toml`), added unstressed.
+    fn with_suffix(&self, w: &str, pos: &str) -> Option<Vec<LexPhone>> {
+        for suffix in &self.english.suffixes {
+            let Some(stem) = w.strip_suffix(suffix.ending.as_str()) else {
+                continue;
+            };
+            if stem.len() < 3 {
+                continue;
+            }
+            for c in stem_candidates(stem) {
+                if let Some(mut p) = self.known(&c, pos) {
+                    p.extend_from_slice(&suffix.phones);
+                    return Some(p);
                 }
             }
         }
-        // Plurals and third person: -s / -es, possessive 's.
-        let (stem, _) = if let Some(s) = w.strip_suffix("'s") {
-            (s, true)
+        None
+    }
+
+    /// Plurals and the third person (`-s`, `-es`) and the possessive `'s` of a known noun:
+    /// /ɪz/ after a sibilant, /s/ after a voiceless sound, else /z/.
+    fn with_plural_s(&self, w: &str) -> Option<Vec<LexPhone>> {
+        use Phone::*;
+        let stem = if let Some(s) = w.strip_suffix("'s") {
+            s
         } else if let Some(s) = w.strip_suffix("es").filter(|s| {
             s.ends_with('s')
                 || s.ends_with('x')
@@ -392,71 +262,74 @@ impl Pronouncer {
                 || s.ends_with("ch")
                 || s.ends_with("sh")
         }) {
-            (s, false)
+            s
         } else if let Some(s) = w.strip_suffix('s').filter(|s| !s.ends_with('s')) {
-            (s, false)
+            s
         } else {
-            ("", false)
+            ""
         };
-        if stem.len() >= 2 {
-            let mut cands = vec![stem.to_string()];
-            if let Some(s) = stem.strip_suffix("ie") {
-                cands.push(format!("{s}y"));
-            }
-            for c in cands {
-                if let Some(mut p) = self.known(&c, "NN") {
-                    let sibilant = p
-                        .last()
-                        .is_some_and(|l| matches!(l.phone, S | Z | Sh | Zh | Ch | Jh));
-                    if sibilant {
-                        p.push(lp(Ih, 0));
-                        p.push(lp(Z, 0));
-                    } else if ends_voiceless(&p) {
-                        p.push(lp(S, 0));
-                    } else {
-                        p.push(lp(Z, 0));
-                    }
-                    return Some(p);
+        if stem.len() < 2 {
+            return None;
+        }
+        let mut cands = vec![stem.to_string()];
+        if let Some(s) = stem.strip_suffix("ie") {
+            cands.push(format!("{s}y"));
+        }
+        for c in cands {
+            if let Some(mut p) = self.known(&c, "NN") {
+                let sibilant = p
+                    .last()
+                    .is_some_and(|l| matches!(l.phone, S | Z | Sh | Zh | Ch | Jh));
+                if sibilant {
+                    p.push(lp(Ih, 0));
+                    p.push(lp(Z, 0));
+                } else if ends_voiceless(&p) {
+                    p.push(lp(S, 0));
+                } else {
+                    p.push(lp(Z, 0));
                 }
+                return Some(p);
             }
         }
-        // Past tense -ed.
-        if let Some(stem) = w.strip_suffix("ed").filter(|s| s.len() >= 3) {
-            let mut cands = vec![stem.to_string(), format!("{stem}e")];
-            let b = stem.as_bytes();
-            if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
-                cands.push(stem[..stem.len() - 1].to_string());
-            }
-            if let Some(s) = stem.strip_suffix('i') {
-                cands.push(format!("{s}y"));
-            }
-            for c in cands {
-                if let Some(mut p) = self.known(&c, "VB") {
-                    if p.last().is_some_and(|l| matches!(l.phone, T | D)) {
-                        p.push(lp(Ih, 0));
-                        p.push(lp(D, 0));
-                    } else if ends_voiceless(&p) {
-                        p.push(lp(T, 0));
-                    } else {
-                        p.push(lp(D, 0));
-                    }
-                    return Some(p);
+        None
+    }
+
+    /// The past tense `-ed` of a known verb: /ɪd/ after t or d, /t/ after a voiceless
+    /// sound, else /d/.
+    fn with_past_ed(&self, w: &str) -> Option<Vec<LexPhone>> {
+        use Phone::*;
+        let stem = w.strip_suffix("ed").filter(|s| s.len() >= 3)?;
+        for c in stem_candidates(stem) {
+            if let Some(mut p) = self.known(&c, "VB") {
+                if p.last().is_some_and(|l| matches!(l.phone, T | D)) {
+                    p.push(lp(Ih, 0));
+                    p.push(lp(D, 0));
+                } else if ends_voiceless(&p) {
+                    p.push(lp(T, 0));
+                } else {
+                    p.push(lp(D, 0));
                 }
+                return Some(p);
             }
         }
-        // Two known words: "snowboard", "keyhole". The second part's primary stress becomes
-        // secondary. Parts must be at least three letters.
-        if w.len() >= 7 && w.len() <= 24 {
-            for split in (3..=w.len() - 3).rev() {
-                let (a, b) = w.split_at(split);
-                if let (Some(pa), Some(pb)) = (self.known(a, "NN"), self.known(b, "NN")) {
-                    let mut p = pa;
-                    p.extend(pb.into_iter().map(|x| LexPhone {
-                        stress: if x.stress == 1 { 2 } else { x.stress },
-                        ..x
-                    }));
-                    return Some(p);
-                }
+        None
+    }
+
+    /// Two known words run together: "snowboard", "keyhole". The second part's primary
+    /// stress becomes secondary. Parts must be at least three letters.
+    fn compound(&self, w: &str) -> Option<Vec<LexPhone>> {
+        if w.len() < 7 || w.len() > 24 {
+            return None;
+        }
+        for split in (3..=w.len() - 3).rev() {
+            let (a, b) = w.split_at(split);
+            if let (Some(pa), Some(pb)) = (self.known(a, "NN"), self.known(b, "NN")) {
+                let mut p = pa;
+                p.extend(pb.into_iter().map(|x| LexPhone {
+                    stress: if x.stress == 1 { 2 } else { x.stress },
+                    ..x
+                }));
+                return Some(p);
             }
         }
         None
@@ -512,6 +385,21 @@ impl Pronouncer {
             method: G2pMethod::Rules,
         }
     }
+}
+
+/// The stems a word with its ending stripped may come from: itself, with a silent e
+/// (`hoping` → hope), with a doubled consonant undone (`running` → run), with y for i
+/// (`happiness` → happy).
+fn stem_candidates(stem: &str) -> Vec<String> {
+    let mut cands = vec![stem.to_string(), format!("{stem}e")];
+    let b = stem.as_bytes();
+    if b.len() >= 2 && b[b.len() - 1] == b[b.len() - 2] {
+        cands.push(stem[..stem.len() - 1].to_string());
+    }
+    if let Some(s) = stem.strip_suffix('i') {
+        cands.push(format!("{s}y"));
+    }
+    cands
 }
 
 #[cfg(test)]
