@@ -206,100 +206,13 @@ impl DiphoneDb {
     /// Parses everything; returns the database (without its bytes) and each diphone's
     /// residual range in the file.
     fn parse_index(bytes: &[u8]) -> Result<(DiphoneDb, Vec<Range<usize>>), GroupError> {
-        let mut pos = 0usize;
-        let (header, after) = read_header(bytes, 0, "EST_File index", "the index")?;
-        pos += after;
-        if header.get("DataFormat").map(String::as_str) != Some("grouped") {
-            return err(format!(
-                "the index's DataFormat is {:?}, expected `grouped` (only grouped databases are supported)",
-                header.get("DataFormat").map_or("missing", String::as_str)
-            ));
-        }
-        for (key, want) in [
-            ("track_file_format", "est_binary"),
-            ("sig_file_format", "snd"),
-        ] {
-            match header.get(key) {
-                Some(v) if v == want => {}
-                other => {
-                    return err(format!(
-                        "the index's {key} is {}, only `{want}` is supported",
-                        other.map_or("missing".to_string(), |v| format!("`{v}`"))
-                    ))
-                }
-            }
-        }
-        let entries: usize = header
-            .get("NumEntries")
-            .ok_or_else(|| GroupError("the index has no NumEntries".into()))?
-            .parse()
-            .map_err(|_| GroupError("the index's NumEntries is not a number".into()))?;
-        if entries == 0 {
-            return err("the index has no entries");
-        }
-        // Index lines.
-        struct Entry {
-            name: String,
-            track: usize,
-            wave: usize,
-            middle: i64,
-        }
-        let mut index = Vec::with_capacity(entries.min(100_000));
-        for i in 0..entries {
-            let Some(nl) = bytes[pos..].iter().position(|&b| b == b'\n') else {
-                return err(format!(
-                    "the index ends after {i} of {entries} entries (file truncated?)"
-                ));
-            };
-            let line = std::str::from_utf8(&bytes[pos..pos + nl])
-                .map_err(|_| GroupError(format!("index entry {} is not text", i + 1)))?;
-            pos += nl + 1;
-            let fields: Vec<&str> = line.split_whitespace().collect();
-            if fields.len() != 4 {
-                return err(format!(
-                    "index entry {} `{}` should have 4 fields (name, track offset, signal offset, middle frame)",
-                    i + 1,
-                    line.trim()
-                ));
-            }
-            let num = |s: &str, what: &str| -> Result<i64, GroupError> {
-                s.parse::<i64>().map_err(|_| {
-                    GroupError(format!(
-                        "index entry {} `{}`: {what} `{s}` is not a number",
-                        i + 1,
-                        fields[0]
-                    ))
-                })
-            };
-            let track = num(fields[1], "track offset")?;
-            let wave = num(fields[2], "signal offset")?;
-            let middle = num(fields[3], "middle frame")?;
-            if track < 0 || wave <= track {
-                return err(format!(
-                    "index entry {} `{}`: offsets {track} and {wave} are out of order",
-                    i + 1,
-                    fields[0]
-                ));
-            }
-            if !fields[0].contains('-') {
-                return err(format!(
-                    "index entry {} `{}` is not a diphone name (left-right)",
-                    i + 1,
-                    fields[0]
-                ));
-            }
-            index.push(Entry {
-                name: fields[0].to_string(),
-                track: track as usize,
-                wave: wave as usize,
-                middle,
-            });
-        }
+        let (header, mut pos) = read_header(bytes, 0, "EST_File index", "the index")?;
+        let entries = check_index_header(&header)?;
+        let index = read_index_entries(bytes, &mut pos, entries)?;
         let data = &bytes[pos..];
         if !data.starts_with(b"EST_File Track") {
             return err("no track data after the index (file truncated or not a group file)");
         }
-
         let mut db = DiphoneDb {
             index_name: header.get("IndexName").cloned().unwrap_or_default(),
             sample_rate: 0,
@@ -311,103 +224,100 @@ impl DiphoneDb {
         };
         let mut ranges = Vec::with_capacity(index.len());
         for (i, e) in index.iter().enumerate() {
-            let what = || format!("diphone {} `{}`", i + 1, e.name);
-            if e.wave >= data.len() {
-                return err(format!(
-                    "{}: its data lies past the end of the file (truncated?)",
-                    what()
-                ));
-            }
-            let track = parse_track(&data[e.track..e.wave])
-                .map_err(|m| GroupError(format!("{}: track: {m}", what())))?;
-            if track.channels < 2 {
-                return err(format!(
-                    "{}: track has {} channels, need energy and coefficients",
-                    what(),
-                    track.channels
-                ));
-            }
-            let order = track.channels - 1;
-            if db.order == 0 {
-                db.order = order;
-            } else if db.order != order {
-                return err(format!(
-                    "{}: LPC order {order} differs from the database's {}",
-                    what(),
-                    db.order
-                ));
-            }
+            let what = format!("diphone {} `{}`", i + 1, e.name);
+            // The signal runs to the next entry's track (or the end of the data).
             let wave_end = index
                 .get(i + 1)
                 .map_or(data.len(), |n| n.track.min(data.len()));
-            if wave_end <= e.wave {
-                return err(format!("{}: signal overlaps the next entry", what()));
-            }
-            let (rate, encoding, range) = parse_snd(&data[e.wave..wave_end])
-                .map_err(|m| GroupError(format!("{}: signal: {m}", what())))?;
-            if db.sample_rate == 0 {
-                db.sample_rate = rate;
-            } else if db.sample_rate != rate {
-                return err(format!(
-                    "{}: sample rate {rate} differs from the database's {}",
-                    what(),
-                    db.sample_rate
-                ));
-            }
-            let n_frames = track.times.len();
-            let e_middle = e.middle;
-            let middle = if e_middle < 0 || e_middle as usize >= n_frames {
-                db.warnings.push(format!(
-                    "{}: middle frame {} outside its {n_frames} frames, clamped",
-                    what(),
-                    e_middle
-                ));
-                (e_middle.max(0) as usize).min(n_frames - 1)
-            } else {
-                e_middle as usize
-            };
-            let samples = range.len() / encoding.bytes_per_sample();
-            let signal_s = samples as f32 / rate as f32;
-            let mut prev = f32::NEG_INFINITY;
-            for &t in &track.times {
-                if t.is_nan() || t < 0.0 || t < prev || t > signal_s + 0.05 {
-                    return err(format!("{}: frame time {t} s is out of order or outside its {signal_s:.3} s signal", what()));
-                }
-                prev = t;
-            }
-            let mut predictor = Vec::with_capacity(n_frames * order);
-            let mut energy = Vec::with_capacity(n_frames);
-            for f in 0..n_frames {
-                let row = &track.values[f * track.channels..(f + 1) * track.channels];
-                if row.iter().any(|v| !v.is_finite()) {
-                    return err(format!("{}: frame {f} holds a non-finite value", what()));
-                }
-                energy.push(row[0]);
-                predictor.extend_from_slice(&row[1..]);
-            }
+            let (diphone, range) = db.read_entry(data, e, wave_end, &what)?;
             // The residual's place in the whole file.
             let base = pos + e.wave;
             ranges.push(base + range.start..base + range.end);
-            let diphone = Diphone {
-                name: e.name.clone(),
-                marks_s: track.times,
-                middle_frame: middle,
-                energy,
-                predictor,
-                residual: 0..0,
-                encoding,
-            };
-            if db.by_name.contains_key(&e.name) {
-                db.warnings.push(format!(
-                    "{}: a second entry of that name is ignored",
-                    what()
-                ));
-            } else {
-                db.by_name.insert(e.name.clone(), db.diphones.len());
-            }
-            db.diphones.push(diphone);
+            db.add(diphone, &what);
         }
         Ok((db, ranges))
+    }
+
+    /// One index entry's track and signal, checked against the database read so far (its
+    /// LPC order and sample rate are set by the first entry); returns the diphone and its
+    /// residual's range within the signal's bytes from the entry's offset.
+    fn read_entry(
+        &mut self,
+        data: &[u8],
+        e: &IndexEntry,
+        wave_end: usize,
+        what: &str,
+    ) -> Result<(Diphone, Range<usize>), GroupError> {
+        if e.wave >= data.len() {
+            return err(format!(
+                "{what}: its data lies past the end of the file (truncated?)"
+            ));
+        }
+        let track = parse_track(&data[e.track..e.wave])
+            .map_err(|m| GroupError(format!("{what}: track: {m}")))?;
+        if track.channels < 2 {
+            return err(format!(
+                "{what}: track has {} channels, need energy and coefficients",
+                track.channels
+            ));
+        }
+        let order = track.channels - 1;
+        if self.order == 0 {
+            self.order = order;
+        } else if self.order != order {
+            return err(format!(
+                "{what}: LPC order {order} differs from the database's {}",
+                self.order
+            ));
+        }
+        if wave_end <= e.wave {
+            return err(format!("{what}: signal overlaps the next entry"));
+        }
+        let (rate, encoding, range) = parse_snd(&data[e.wave..wave_end])
+            .map_err(|m| GroupError(format!("{what}: signal: {m}")))?;
+        if self.sample_rate == 0 {
+            self.sample_rate = rate;
+        } else if self.sample_rate != rate {
+            return err(format!(
+                "{what}: sample rate {rate} differs from the database's {}",
+                self.sample_rate
+            ));
+        }
+        let n_frames = track.times.len();
+        let middle = if e.middle < 0 || e.middle as usize >= n_frames {
+            self.warnings.push(format!(
+                "{what}: middle frame {} outside its {n_frames} frames, clamped",
+                e.middle
+            ));
+            (e.middle.max(0) as usize).min(n_frames - 1)
+        } else {
+            e.middle as usize
+        };
+        let samples = range.len() / encoding.bytes_per_sample();
+        check_frame_times(&track.times, samples as f32 / rate as f32, what)?;
+        let (energy, predictor) = split_frames(&track, what)?;
+        let diphone = Diphone {
+            name: e.name.clone(),
+            marks_s: track.times,
+            middle_frame: middle,
+            energy,
+            predictor,
+            residual: 0..0,
+            encoding,
+        };
+        Ok((diphone, range))
+    }
+
+    /// Adds a diphone; a second one of a name stays in the list but is never looked up.
+    fn add(&mut self, diphone: Diphone, what: &str) {
+        if self.by_name.contains_key(&diphone.name) {
+            self.warnings
+                .push(format!("{what}: a second entry of that name is ignored"));
+        } else {
+            self.by_name
+                .insert(diphone.name.clone(), self.diphones.len());
+        }
+        self.diphones.push(diphone);
     }
 
     /// The diphone of that name, if the database has it.
@@ -621,6 +531,138 @@ fn parse_snd(bytes: &[u8]) -> Result<(u32, Encoding, Range<usize>), String> {
     }
     let size = size - size % encoding.bytes_per_sample();
     Ok((rate, encoding, offset..offset + size))
+}
+
+/// One line of a group file's index.
+struct IndexEntry {
+    name: String,
+    track: usize,
+    wave: usize,
+    middle: i64,
+}
+
+/// Checks the index header's formats; returns its number of entries.
+fn check_index_header(header: &HashMap<String, String>) -> Result<usize, GroupError> {
+    if header.get("DataFormat").map(String::as_str) != Some("grouped") {
+        return err(format!(
+            "the index's DataFormat is {:?}, expected `grouped` (only grouped databases are supported)",
+            header.get("DataFormat").map_or("missing", String::as_str)
+        ));
+    }
+    for (key, want) in [
+        ("track_file_format", "est_binary"),
+        ("sig_file_format", "snd"),
+    ] {
+        match header.get(key) {
+            Some(v) if v == want => {}
+            other => {
+                return err(format!(
+                    "the index's {key} is {}, only `{want}` is supported",
+                    other.map_or("missing".to_string(), |v| format!("`{v}`"))
+                ))
+            }
+        }
+    }
+    let entries: usize = header
+        .get("NumEntries")
+        .ok_or_else(|| GroupError("the index has no NumEntries".into()))?
+        .parse()
+        .map_err(|_| GroupError("the index's NumEntries is not a number".into()))?;
+    if entries == 0 {
+        return err("the index has no entries");
+    }
+    Ok(entries)
+}
+
+/// The index's `entries` lines from `pos` on (advanced past them).
+fn read_index_entries(
+    bytes: &[u8],
+    pos: &mut usize,
+    entries: usize,
+) -> Result<Vec<IndexEntry>, GroupError> {
+    let mut index = Vec::with_capacity(entries.min(100_000));
+    for i in 0..entries {
+        let Some(nl) = bytes[*pos..].iter().position(|&b| b == b'\n') else {
+            return err(format!(
+                "the index ends after {i} of {entries} entries (file truncated?)"
+            ));
+        };
+        let line = std::str::from_utf8(&bytes[*pos..*pos + nl])
+            .map_err(|_| GroupError(format!("index entry {} is not text", i + 1)))?;
+        *pos += nl + 1;
+        index.push(parse_index_line(line, i + 1)?);
+    }
+    Ok(index)
+}
+
+/// One index line: name, track offset, signal offset, middle frame (entry `n`, from 1).
+fn parse_index_line(line: &str, n: usize) -> Result<IndexEntry, GroupError> {
+    let fields: Vec<&str> = line.split_whitespace().collect();
+    if fields.len() != 4 {
+        return err(format!(
+            "index entry {n} `{}` should have 4 fields (name, track offset, signal offset, middle frame)",
+            line.trim()
+        ));
+    }
+    let num = |s: &str, what: &str| -> Result<i64, GroupError> {
+        s.parse::<i64>().map_err(|_| {
+            GroupError(format!(
+                "index entry {n} `{}`: {what} `{s}` is not a number",
+                fields[0]
+            ))
+        })
+    };
+    let track = num(fields[1], "track offset")?;
+    let wave = num(fields[2], "signal offset")?;
+    let middle = num(fields[3], "middle frame")?;
+    if track < 0 || wave <= track {
+        return err(format!(
+            "index entry {n} `{}`: offsets {track} and {wave} are out of order",
+            fields[0]
+        ));
+    }
+    if !fields[0].contains('-') {
+        return err(format!(
+            "index entry {n} `{}` is not a diphone name (left-right)",
+            fields[0]
+        ));
+    }
+    Ok(IndexEntry {
+        name: fields[0].to_string(),
+        track: track as usize,
+        wave: wave as usize,
+        middle,
+    })
+}
+
+/// Frame times must rise and lie within the signal (a little slack at its end).
+fn check_frame_times(times: &[f32], signal_s: f32, what: &str) -> Result<(), GroupError> {
+    let mut prev = f32::NEG_INFINITY;
+    for &t in times {
+        if t.is_nan() || t < 0.0 || t < prev || t > signal_s + 0.05 {
+            return err(format!(
+                "{what}: frame time {t} s is out of order or outside its {signal_s:.3} s signal"
+            ));
+        }
+        prev = t;
+    }
+    Ok(())
+}
+
+/// A track's frames split into the energy channel and the predictor coefficients.
+fn split_frames(track: &Track, what: &str) -> Result<(Vec<f32>, Vec<f32>), GroupError> {
+    let n_frames = track.times.len();
+    let mut predictor = Vec::with_capacity(n_frames * (track.channels - 1));
+    let mut energy = Vec::with_capacity(n_frames);
+    for f in 0..n_frames {
+        let row = &track.values[f * track.channels..(f + 1) * track.channels];
+        if row.iter().any(|v| !v.is_finite()) {
+            return err(format!("{what}: frame {f} holds a non-finite value"));
+        }
+        energy.push(row[0]);
+        predictor.extend_from_slice(&row[1..]);
+    }
+    Ok((energy, predictor))
 }
 
 #[cfg(test)]
