@@ -440,15 +440,7 @@ pub(crate) fn render(
     seed: u64,
 ) -> Vec<f32> {
     let mut out = Vec::with_capacity(n_samples);
-    let mut noise = Noise::new(seed);
-    let mut glottis = Glottis::new();
-    let mut tilt = Tilt::default();
-    let mut nasal_pole = Resonator::default();
-    let mut nasal_zero = AntiResonator::default();
-    let mut cascade = [Resonator::default(); CASCADE];
-    let mut parallel = [Resonator::default(); PARALLEL];
-    let mut voicing_was_on = false;
-
+    let mut synth = Synth::new(seed, fs, frame_len);
     for (k, frame) in frames.iter().enumerate() {
         let start = k * frame_len;
         if start >= n_samples {
@@ -456,23 +448,100 @@ pub(crate) fn render(
         }
         let n = frame_len.min(n_samples - start);
         let next = frames.get(k + 1).unwrap_or(frame);
+        synth.frame(frame, next, k == 0, n, &mut out);
+    }
+    out.resize(n_samples, 0.0);
+    out
+}
 
-        tilt.set(frame.tilt_db, fs);
-        // Filters glide from this frame's coefficients (reached at the end of the last frame)
-        // to the next frame's.
-        let first = k == 0;
-        nasal_pole.glide(
+/// Which branches of the synthesizer a frame needs.
+#[derive(Debug, Clone, Copy)]
+struct Active {
+    /// Voicing at either end of the frame.
+    voiced: bool,
+    /// Voicing or aspiration into the cascade.
+    cascade_on: bool,
+    /// Frication into the parallel branch.
+    frication_on: bool,
+    /// The parallel resonators still ring from earlier frames.
+    parallel_ringing: bool,
+}
+
+/// The synthesizer's state from frame to frame: source, filters, noise.
+struct Synth {
+    fs: f64,
+    frame_len: usize,
+    noise: Noise,
+    glottis: Glottis,
+    tilt: Tilt,
+    nasal_pole: Resonator,
+    nasal_zero: AntiResonator,
+    cascade: [Resonator; CASCADE],
+    parallel: [Resonator; PARALLEL],
+    voicing_was_on: bool,
+}
+
+impl Synth {
+    fn new(seed: u64, fs: f64, frame_len: usize) -> Self {
+        Self {
+            fs,
+            frame_len,
+            noise: Noise::new(seed),
+            glottis: Glottis::new(),
+            tilt: Tilt::default(),
+            nasal_pole: Resonator::default(),
+            nasal_zero: AntiResonator::default(),
+            cascade: [Resonator::default(); CASCADE],
+            parallel: [Resonator::default(); PARALLEL],
+            voicing_was_on: false,
+        }
+    }
+
+    /// Appends one frame's `n` samples: the filters glide toward `next`, and a frame with
+    /// nothing sounding or ringing is silence.
+    fn frame(&mut self, frame: &Frame, next: &Frame, first: bool, n: usize, out: &mut Vec<f32>) {
+        self.tilt.set(frame.tilt_db, self.fs);
+        self.glide_filters(next, first);
+        let frication_on = frame.af > 0.0 || next.af > 0.0;
+        let cascade_on = frame.av > 0.0 || next.av > 0.0 || frame.ah > 0.0 || next.ah > 0.0;
+        let cascade_ringing =
+            !(self.nasal_pole.settle() & self.cascade.iter_mut().all(|r| r.settle()));
+        let parallel_ringing = !self.parallel.iter_mut().all(|r| r.settle());
+        if !cascade_on && !frication_on && !cascade_ringing && !parallel_ringing {
+            out.extend(std::iter::repeat_n(0.0, n));
+            self.voicing_was_on = false;
+            return;
+        }
+        let voiced = frame.av > 0.0 || next.av > 0.0;
+        if voiced && !self.voicing_was_on {
+            self.glottis.restart();
+        }
+        self.voicing_was_on = voiced;
+        let active = Active {
+            voiced,
+            cascade_on,
+            frication_on,
+            parallel_ringing,
+        };
+        self.samples(frame, next, active, n, out);
+    }
+
+    /// Filters glide from this frame's coefficients (reached at the end of the last frame)
+    /// to the next frame's: nasal pole and zero, the cascade F8 … F1, the parallel
+    /// formants (adjacent ones alternate in sign so their skirts do not cancel).
+    fn glide_filters(&mut self, next: &Frame, first: bool) {
+        let (fs, frame_len) = (self.fs, self.frame_len);
+        self.nasal_pole.glide(
             unity_dc(next.nasal_pole_hz, next.nasal_pole_bw_hz, fs),
             frame_len,
             first,
         );
-        nasal_zero.glide(
+        self.nasal_zero.glide(
             zero_pair(next.nasal_zero_hz, next.nasal_zero_bw_hz, fs),
             frame_len,
             first,
         );
-        // Cascade order F8 … F1.
-        for (i, r) in cascade.iter_mut().enumerate() {
+        for (i, r) in self.cascade.iter_mut().enumerate() {
             let j = CASCADE - 1 - i;
             r.glide(
                 unity_dc(next.formants_hz[j], next.bandwidths_hz[j], fs),
@@ -480,9 +549,7 @@ pub(crate) fn render(
                 first,
             );
         }
-        let frication_on = frame.af > 0.0 || next.af > 0.0;
-        for (i, r) in parallel.iter_mut().enumerate() {
-            // Adjacent parallel formants alternate in sign so their skirts do not cancel.
+        for (i, r) in self.parallel.iter_mut().enumerate() {
             let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
             let k = unity_peak(
                 next.formants_hz[i + 1],
@@ -492,25 +559,23 @@ pub(crate) fn render(
             );
             r.glide(k, frame_len, first);
         }
-        let cascade_on = frame.av > 0.0 || next.av > 0.0 || frame.ah > 0.0 || next.ah > 0.0;
-        let cascade_ringing = !(nasal_pole.settle() & cascade.iter_mut().all(|r| r.settle()));
-        let parallel_ringing = !parallel.iter_mut().all(|r| r.settle());
+    }
 
-        if !cascade_on && !frication_on && !cascade_ringing && !parallel_ringing {
-            out.extend(std::iter::repeat_n(0.0, n));
-            voicing_was_on = false;
-            continue;
-        }
-
-        let voiced = frame.av > 0.0 || next.av > 0.0;
-        if voiced && !voicing_was_on {
-            glottis.restart();
-        }
-        voicing_was_on = voiced;
+    /// The frame's samples: source (glottal pulses through the tilt, aspiration and
+    /// breath noise) through the nasal and cascade filters, plus frication through the
+    /// parallel branch; amplitudes, period and gain step linearly toward `next`.
+    fn samples(
+        &mut self,
+        frame: &Frame,
+        next: &Frame,
+        active: Active,
+        n: usize,
+        out: &mut Vec<f32>,
+    ) {
+        let (fs, frame_len) = (self.fs, self.frame_len);
         let period = fs / frame.f0_hz.max(20.0);
         let period_step = step(period, fs / next.f0_hz.max(20.0), frame_len);
         let mut period = period;
-
         let (mut av, dav) = (frame.av, step(frame.av, next.av, frame_len));
         let (mut ah, dah) = (frame.ah, step(frame.ah, next.ah, frame_len));
         let (mut af, daf) = (frame.af, step(frame.af, next.af, frame_len));
@@ -520,40 +585,38 @@ pub(crate) fn render(
             step(frame.breathiness, next.breathiness, frame_len),
         );
         let (mut gain, dgain) = (frame.gain, step(frame.gain, next.gain, frame_len));
-
         for _ in 0..n {
-            let noise_sample = noise.sample() * NOISE_RMS;
+            let noise_sample = self.noise.sample() * NOISE_RMS;
             let mut cascade_in = 0.0;
-            if voiced || cascade_on {
-                let (source, open) = if voiced {
-                    glottis.next(
+            if active.voiced || active.cascade_on {
+                let (source, open) = if active.voiced {
+                    self.glottis.next(
                         period,
                         frame.open_quotient,
                         frame.jitter,
                         frame.shimmer,
-                        &mut noise,
+                        &mut self.noise,
                     )
                 } else {
                     (0.0, false)
                 };
-                let voice = tilt.process(source) * av;
+                let voice = self.tilt.process(source) * av;
                 let breath = if open { br * av } else { 0.25 * br * av };
                 cascade_in = voice + noise_sample * (ah + breath);
             }
-            let mut y = nasal_zero.process(nasal_pole.process(cascade_in));
-            for r in cascade.iter_mut() {
+            let mut y = self.nasal_zero.process(self.nasal_pole.process(cascade_in));
+            for r in self.cascade.iter_mut() {
                 y = r.process(y);
             }
-            if frication_on || parallel_ringing {
+            if active.frication_on || active.parallel_ringing {
                 let x = noise_sample * af * PARALLEL_GAIN;
                 let mut p = ab * x;
-                for r in parallel.iter_mut() {
+                for r in self.parallel.iter_mut() {
                     p += r.process(x);
                 }
                 y += p;
             }
             out.push(soft_limit(y * gain) as f32);
-
             period += period_step;
             av += dav;
             ah += dah;
@@ -563,8 +626,6 @@ pub(crate) fn render(
             gain += dgain;
         }
     }
-    out.resize(n_samples, 0.0);
-    out
 }
 
 /// Passes [-0.9, 0.9] unchanged and bends larger values smoothly toward ±1.
