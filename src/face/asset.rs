@@ -381,6 +381,8 @@ const WELD: &str = "WELD";
 
 type ReadMesh = (TriMesh, Option<Vec<u32>>);
 
+/// One mesh of the file: every primitive's triangles, in the head frame by `world`, with
+/// their texture coordinates and weld ids when every primitive has them.
 fn read_mesh(
     mesh: &gltf::Mesh,
     buffers: &[gltf::buffer::Data],
@@ -396,98 +398,28 @@ fn read_mesh(
         if prim.mode() != gltf::mesh::Mode::Triangles {
             return Err(format!("primitive mode {:?} is not triangles", prim.mode()));
         }
-        let pos_acc = prim
-            .get(&gltf::Semantic::Positions)
-            .ok_or("a primitive has no positions")?;
-        check_accessor(&pos_acc, buffers, gltf::accessor::Dimensions::Vec3)?;
-        if pos_acc.data_type() != gltf::accessor::DataType::F32 {
-            return Err("its positions are not 32-bit floats".into());
-        }
-        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
         let base = positions.len() as u32;
-        let p: Vec<Vec3> = reader
-            .read_positions()
-            .ok_or("its positions cannot be read")?
-            .map(|p| world.transform_point3(Vec3::from(p)))
-            .collect();
-        if p.len() != pos_acc.count() {
-            return Err("its positions are shorter than stated".into());
-        }
-        if let Some(bad) = p.iter().position(|q| !q.is_finite()) {
-            return Err(format!("vertex {bad} is not a finite position"));
-        }
+        let p = primitive_positions(&prim, buffers, world)?;
         let n = p.len() as u32;
         positions.extend(p);
-        match prim.get(&gltf::Semantic::TexCoords(0)) {
-            Some(acc) => {
-                check_accessor(&acc, buffers, gltf::accessor::Dimensions::Vec2)?;
-                let t: Vec<Vec2> = reader
-                    .read_tex_coords(0)
-                    .ok_or("its texture coordinates cannot be read")?
-                    .into_f32()
-                    .map(Vec2::from)
-                    .collect();
-                if t.len() != n as usize {
-                    return Err(format!("{} texture coordinates for {n} vertices", t.len()));
-                }
-                uvs.extend(t);
-            }
+        match primitive_uvs(&prim, buffers, n as usize)? {
+            Some(t) => uvs.extend(t),
             None => {
                 all_have_uvs = false;
                 uvs.extend(std::iter::repeat_n(Vec2::ZERO, n as usize));
             }
         }
-        match prim.get(&gltf::Semantic::Extras(WELD.into())) {
-            Some(acc) => {
-                check_accessor(&acc, buffers, gltf::accessor::Dimensions::Scalar)?;
-                if acc.data_type() != gltf::accessor::DataType::F32 {
-                    return Err("its `_WELD` attribute is not 32-bit floats".into());
-                }
-                let ids: Vec<f32> = gltf::accessor::Iter::<f32>::new(acc, |b| {
-                    buffers.get(b.index()).map(|d| &d.0[..])
-                })
-                .ok_or("its `_WELD` attribute cannot be read")?
-                .collect();
-                if ids.len() != n as usize {
-                    return Err(format!("{} `_WELD` ids for {n} vertices", ids.len()));
-                }
+        match primitive_weld_ids(&prim, buffers, n as usize)? {
+            Some(ids) => {
                 let base_id = weld.iter().max().map_or(0, |m| m + 1);
-                for id in ids {
-                    if !((0.0..16_777_216.0).contains(&id) && id.fract() == 0.0) {
-                        return Err(format!("`_WELD` id {id} is not a whole number below 2^24"));
-                    }
-                    weld.push(base_id + id as u32);
-                }
+                weld.extend(ids.into_iter().map(|id| base_id + id));
             }
             None => {
                 all_have_weld = false;
                 weld.extend(std::iter::repeat_n(0, n as usize));
             }
         }
-        let idx: Vec<u32> = match prim.indices() {
-            Some(acc) => {
-                check_accessor(&acc, buffers, gltf::accessor::Dimensions::Scalar)?;
-                let i: Vec<u32> = reader
-                    .read_indices()
-                    .ok_or("its indices cannot be read")?
-                    .into_u32()
-                    .collect();
-                if i.len() != acc.count() {
-                    return Err("its indices are shorter than stated".into());
-                }
-                i
-            }
-            None => (0..n).collect(),
-        };
-        if idx.len() % 3 != 0 {
-            return Err(format!(
-                "{} indices is not a whole number of triangles",
-                idx.len()
-            ));
-        }
-        if let Some(&bad) = idx.iter().find(|&&i| i >= n) {
-            return Err(format!("index {bad} is out of range for {n} vertices"));
-        }
+        let idx = primitive_indices(&prim, buffers, n)?;
         triangles.extend(
             idx.chunks_exact(3)
                 .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
@@ -497,17 +429,7 @@ fn read_mesh(
         return Err("it has no triangles".into());
     }
     if all_have_weld {
-        // Vertices sharing an id must be at one place.
-        let mut at: BTreeMap<u32, Vec3> = BTreeMap::new();
-        for (p, id) in positions.iter().zip(&weld) {
-            let first = *at.entry(*id).or_insert(*p);
-            if first.distance(*p) > 1e-5 {
-                return Err(format!(
-                    "its `_WELD` id {id} joins vertices {:.2} mm apart",
-                    first.distance(*p) * 1000.0
-                ));
-            }
-        }
+        check_weld_positions(&positions, &weld)?;
     }
     let normals = vertex_normals(&positions, &triangles);
     Ok((
@@ -519,6 +441,140 @@ fn read_mesh(
         },
         all_have_weld.then_some(weld),
     ))
+}
+
+/// A primitive's positions (32-bit floats, finite), moved by `world`.
+fn primitive_positions(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    world: Mat4,
+) -> Result<Vec<Vec3>, String> {
+    let pos_acc = prim
+        .get(&gltf::Semantic::Positions)
+        .ok_or("a primitive has no positions")?;
+    check_accessor(&pos_acc, buffers, gltf::accessor::Dimensions::Vec3)?;
+    if pos_acc.data_type() != gltf::accessor::DataType::F32 {
+        return Err("its positions are not 32-bit floats".into());
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let p: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or("its positions cannot be read")?
+        .map(|p| world.transform_point3(Vec3::from(p)))
+        .collect();
+    if p.len() != pos_acc.count() {
+        return Err("its positions are shorter than stated".into());
+    }
+    if let Some(bad) = p.iter().position(|q| !q.is_finite()) {
+        return Err(format!("vertex {bad} is not a finite position"));
+    }
+    Ok(p)
+}
+
+/// A primitive's first texture coordinates, one per vertex, if it has them.
+fn primitive_uvs(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    n: usize,
+) -> Result<Option<Vec<Vec2>>, String> {
+    let Some(acc) = prim.get(&gltf::Semantic::TexCoords(0)) else {
+        return Ok(None);
+    };
+    check_accessor(&acc, buffers, gltf::accessor::Dimensions::Vec2)?;
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let t: Vec<Vec2> = reader
+        .read_tex_coords(0)
+        .ok_or("its texture coordinates cannot be read")?
+        .into_f32()
+        .map(Vec2::from)
+        .collect();
+    if t.len() != n {
+        return Err(format!("{} texture coordinates for {n} vertices", t.len()));
+    }
+    Ok(Some(t))
+}
+
+/// A primitive's `_WELD` ids (whole numbers below 2^24 stored as 32-bit floats), one per
+/// vertex, if it has them.
+fn primitive_weld_ids(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    n: usize,
+) -> Result<Option<Vec<u32>>, String> {
+    let Some(acc) = prim.get(&gltf::Semantic::Extras(WELD.into())) else {
+        return Ok(None);
+    };
+    check_accessor(&acc, buffers, gltf::accessor::Dimensions::Scalar)?;
+    if acc.data_type() != gltf::accessor::DataType::F32 {
+        return Err("its `_WELD` attribute is not 32-bit floats".into());
+    }
+    let ids: Vec<f32> =
+        gltf::accessor::Iter::<f32>::new(acc, |b| buffers.get(b.index()).map(|d| &d.0[..]))
+            .ok_or("its `_WELD` attribute cannot be read")?
+            .collect();
+    if ids.len() != n {
+        return Err(format!("{} `_WELD` ids for {n} vertices", ids.len()));
+    }
+    ids.into_iter()
+        .map(|id| {
+            if (0.0..16_777_216.0).contains(&id) && id.fract() == 0.0 {
+                Ok(id as u32)
+            } else {
+                Err(format!("`_WELD` id {id} is not a whole number below 2^24"))
+            }
+        })
+        .collect::<Result<Vec<u32>, String>>()
+        .map(Some)
+}
+
+/// A primitive's triangle indices (all vertices in order without them), checked to make
+/// whole triangles of its `n` vertices.
+fn primitive_indices(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    n: u32,
+) -> Result<Vec<u32>, String> {
+    let idx: Vec<u32> = match prim.indices() {
+        Some(acc) => {
+            check_accessor(&acc, buffers, gltf::accessor::Dimensions::Scalar)?;
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let i: Vec<u32> = reader
+                .read_indices()
+                .ok_or("its indices cannot be read")?
+                .into_u32()
+                .collect();
+            if i.len() != acc.count() {
+                return Err("its indices are shorter than stated".into());
+            }
+            i
+        }
+        None => (0..n).collect(),
+    };
+    if idx.len() % 3 != 0 {
+        return Err(format!(
+            "{} indices is not a whole number of triangles",
+            idx.len()
+        ));
+    }
+    if let Some(&bad) = idx.iter().find(|&&i| i >= n) {
+        return Err(format!("index {bad} is out of range for {n} vertices"));
+    }
+    Ok(idx)
+}
+
+/// Vertices sharing a weld id must be at one place.
+fn check_weld_positions(positions: &[Vec3], weld: &[u32]) -> Result<(), String> {
+    let mut at: BTreeMap<u32, Vec3> = BTreeMap::new();
+    for (p, id) in positions.iter().zip(weld) {
+        let first = *at.entry(*id).or_insert(*p);
+        if first.distance(*p) > 1e-5 {
+            return Err(format!(
+                "its `_WELD` id {id} joins vertices {:.2} mm apart",
+                first.distance(*p) * 1000.0
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Checks that an accessor can be read without running off its buffer.
