@@ -90,6 +90,8 @@ pub struct Bones {
 
 /// One table point placed at a landmark's node: (table name, landmark, node, depth in m).
 type Placed = (String, String, u32, f32);
+/// A depth of the table at a place: (position, depth in m).
+type DepthSample = (Vec3, f32);
 
 impl Bones {
     /// Builds the anchors and bones of `skin`.
@@ -156,9 +158,9 @@ fn table_samples(
     skin: &Skin,
     t: &Tissue,
     landmark_nodes: &BTreeMap<String, u32>,
-) -> Result<(Vec<(Vec3, f32)>, Vec<Placed>), FaceError> {
+) -> Result<(Vec<DepthSample>, Vec<Placed>), FaceError> {
     let p = &skin.rest_positions;
-    let mut samples: Vec<(Vec3, f32)> = Vec::new();
+    let mut samples: Vec<DepthSample> = Vec::new();
     let mut placed: Vec<Placed> = Vec::new();
     for point in &t.point {
         for lm in &point.landmarks {
@@ -174,7 +176,7 @@ fn table_samples(
 }
 
 /// The table blended to every node (the mucosa's thickness inside the mouth).
-fn table_depths(skin: &Skin, regions: &Regions, samples: &[(Vec3, f32)], t: &Tissue) -> Vec<f32> {
+fn table_depths(skin: &Skin, regions: &Regions, samples: &[DepthSample], t: &Tissue) -> Vec<f32> {
     let interior = t.mouth_interior_mm * 1e-3;
     (0..skin.node_count())
         .map(|v| {

@@ -263,10 +263,10 @@ impl Pronouncer {
                 || s.ends_with("sh")
         }) {
             s
-        } else if let Some(s) = w.strip_suffix('s').filter(|s| !s.ends_with('s')) {
-            s
         } else {
-            ""
+            w.strip_suffix('s')
+                .filter(|s| !s.ends_with('s'))
+                .unwrap_or_default()
         };
         if stem.len() < 2 {
             return None;
