@@ -7,6 +7,8 @@
 //! The crate is one library with a binary on top. Its modules are layers; `ARCHITECTURE.md`
 //! states what each may use:
 //!
+//! - [`align`]: a recording and its transcript → phone and word times, found by aligning the
+//!   recording to our own voice speaking the transcript; the face then speaks the recording.
 //! - [`animation`]: MaryXML → time-line of face controls: Cohen-Massaro lip sync, nonverbal
 //!   behaviour, the emotion track, audio-clocked playback.
 //! - [`app`]: the desktop app: the window, the simulation thread, the face's paint callback.
@@ -32,6 +34,7 @@
 //! assert_eq!(face.basics.len(), 2);
 //! ```
 
+pub mod align;
 pub mod animation;
 pub mod app;
 pub mod audio;

@@ -1,5 +1,5 @@
 //! Audio out: playback on the default device through rodio, a mock device for tests and
-//! benchmarks, WAV files, resampling, and the playback clock the face follows.
+//! benchmarks, WAV files, recordings in WAV, FLAC, MP3 or Ogg Vorbis ([`decode`]), resampling, and the playback clock the face follows.
 //!
 //! Samples travel from the synthesis thread to the device through a bounded lock-free queue
 //! ([`ring::stream`]): the synthesis side holds the [`ring::StreamWriter`], the device's
@@ -23,6 +23,7 @@
 //! assert_eq!(played.len(), 1600);
 //! ```
 
+pub mod decode;
 pub mod resample;
 pub mod ring;
 pub mod wav;
@@ -44,6 +45,14 @@ pub enum AudioError {
         /// The file.
         path: String,
         /// What went wrong.
+        message: String,
+    },
+    /// A recording that cannot be read or used.
+    #[error("cannot use the recording {path}: {message}")]
+    Decode {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
         message: String,
     },
     /// A sample rate that cannot be used.

@@ -8,7 +8,12 @@
 //! far the `chin` landmark has come down from rest) and `jaw_open` (the mandible's opening as
 //! the simulation applied it, 0-1).
 //!
-//! The input is read exactly as `say` reads it (same TEXT, `--file`, `--emotion`, `--input`,
+//! With `--audio FILE` the face speaks a voice recording instead of our voice: the text (TEXT,
+//! `--text` or `--file`) is its transcript, the recording is aligned with it
+//! (`talking_head::align`), and the time-line is on the recording's own sample grid, with the
+//! speaker's accents and phrase ends; `--emotion auto` estimates the speaker's activation.
+//!
+//! Otherwise the input is read exactly as `say` reads it (same TEXT, `--file`, `--emotion`, `--input`,
 //! `--voice`) and timed sentence by sentence on the voice's sample grid, so `say --wav` with
 //! the same arguments writes the audio this time-line belongs to, sample-aligned.
 
@@ -32,13 +37,21 @@ const DIPHONE_RATE: u32 = 16_000;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The text, or `-` to read it from standard input.
-    #[arg(allow_hyphen_values = true, required_unless_present = "file")]
+    #[arg(allow_hyphen_values = true, required_unless_present_any = ["file", "text_option"])]
     text: Option<String>,
+    /// The text as an option (the same as TEXT; with --audio, the recording's transcript).
+    #[arg(long = "text", value_name = "TEXT", allow_hyphen_values = true, conflicts_with_all = ["text", "file"])]
+    text_option: Option<String>,
     /// Read the input from this file instead (a text, SSML, EmotionML or MaryXML document).
     #[arg(long, conflicts_with = "text")]
     file: Option<PathBuf>,
+    /// A voice recording of the text (WAV, FLAC, MP3 or Ogg Vorbis) that the face speaks
+    /// instead of our voice, lip-synced from the recording and its transcript.
+    #[arg(long, value_name = "FILE")]
+    audio: Option<PathBuf>,
     /// The emotion (a word, `a=25,e=-50[,p=10]` or `r=55.9,w=296.6`); also the idle emotion
-    /// before and after speech. Markup may change it; MaryXML input keeps its own.
+    /// before and after speech. Markup may change it; MaryXML input keeps its own. With
+    /// --audio, `auto` estimates it from the speaker's pitch and tempo.
     #[arg(long, allow_hyphen_values = true)]
     emotion: Option<String>,
     /// What the input is: `auto` (default), `text`, `ssml`, `emotionml` or `maryxml`.
@@ -122,7 +135,18 @@ fn sample_rate(voice: &str) -> u32 {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let text = super::say::read_text(args.text.as_deref(), args.file.as_deref())?;
+    let text = super::say::read_text(
+        args.text.as_deref().or(args.text_option.as_deref()),
+        args.file.as_deref(),
+    )?;
+    if let Some(audio) = &args.audio {
+        return run_recording(&args, audio, &text);
+    }
+    if args.emotion.as_deref().map(str::trim) == Some("auto") {
+        anyhow::bail!(
+            "--emotion auto reads the emotion from a recording: give one with --audio FILE"
+        );
+    }
     let format = match args.input.as_str() {
         "auto" => InputFormat::detect(&text),
         other => other.parse()?,
@@ -155,6 +179,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let config = AnimationConfig {
         idle,
+        seed: args.seed,
+        ..AnimationConfig::default()
+    };
+    let animator = Animator::new(&utterance, &config, &model)?;
+    let timeline = animator.timeline();
+    let skin = simulate(&timeline)?;
+    if args.json {
+        print_json(&timeline, &skin, &utterance, args.seed)
+    } else {
+        print_table(&timeline, &skin);
+        Ok(())
+    }
+}
+
+/// `animate --audio`: the face's time-line for a voice recording and its transcript.
+fn run_recording(args: &Args, audio: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    let model = super::emotion_model()?;
+    let mut spoken = super::recording::speak_recording(audio, text, &args.voice)?;
+    let emotion = super::recording::recording_emotion(args.emotion.as_deref(), &model, &spoken)?;
+    spoken.alignment.show_emotion(emotion);
+    let utterance = Utterance::new(&spoken.alignment.documents, spoken.recording.sample_rate);
+    let config = AnimationConfig {
+        idle: emotion,
         seed: args.seed,
         ..AnimationConfig::default()
     };

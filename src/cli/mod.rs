@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod align;
 mod animate;
 mod app;
 mod emotions;
@@ -11,6 +12,7 @@ mod expression;
 mod head;
 mod maryxml;
 mod record;
+mod recording;
 mod render;
 mod say;
 mod simulate;
@@ -27,6 +29,8 @@ struct Cli {
 enum Command {
     /// Open the desktop app (what the program does with no subcommand).
     App(app::Args),
+    /// Find where each word and phone of a voice recording is (JSON, Praat TextGrid).
+    Align(align::Args),
     /// Print the point, generating basics and muscle contractions of an emotion.
     Expression(expression::Args),
     /// List the known emotion words with their coordinates and sources.
@@ -52,6 +56,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::App(args)) => app::run(args),
+        Some(Command::Align(args)) => align::run(args),
         Some(Command::Expression(args)) => expression::run(args),
         Some(Command::Emotions(args)) => emotions::run(args),
         Some(Command::Head(args)) => head::run(args),

@@ -16,8 +16,16 @@ use talking_head::render::CameraPreset;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// What to say (or use --script / --file).
-    #[arg(allow_hyphen_values = true, required_unless_present_any = ["script", "file"])]
+    #[arg(allow_hyphen_values = true, required_unless_present_any = ["script", "file", "text_option"])]
     text: Option<String>,
+    /// The text as an option (the same as TEXT; with --audio, the recording's transcript).
+    #[arg(long = "text", value_name = "TEXT", allow_hyphen_values = true, conflicts_with_all = ["text", "file", "script"])]
+    text_option: Option<String>,
+    /// A voice recording of the text (WAV, FLAC, MP3 or Ogg Vorbis): the face speaks it,
+    /// lip-synced from the recording and its transcript, and the recording is the video's
+    /// sound, untouched (the video lasts as long as the recording).
+    #[arg(long, value_name = "FILE", conflicts_with = "script")]
+    audio: Option<PathBuf>,
     /// The output: `.mp4` (video with sound, needs ffmpeg), a folder name without an extension
     /// (numbered PNG frames, `audio.wav` and the ffmpeg command that joins them), or `.wav`.
     #[arg(long, short = 'o', value_name = "FILE")]
@@ -28,7 +36,8 @@ pub struct Args {
     /// Read the text (or SSML, EmotionML) from this file.
     #[arg(long, value_name = "FILE", conflicts_with = "text")]
     file: Option<PathBuf>,
-    /// The emotion: a word, `a=..,e=..[,p=..]` or `r=..,w=..`.
+    /// The emotion: a word, `a=..,e=..[,p=..]` or `r=..,w=..`; with --audio, `auto` estimates
+    /// it from the speaker's pitch and tempo.
     #[arg(long, allow_hyphen_values = true)]
     emotion: Option<String>,
     /// The voice: kal (default), ked, formant, formant-low, formant-high.
@@ -117,7 +126,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let model = super::emotion_model()?;
+    if let Some(audio) = &args.audio {
+        let text = super::say::read_text(
+            args.text.as_deref().or(args.text_option.as_deref()),
+            args.file.as_deref(),
+        )?;
+        return record_recording(&args, &settings, &model, audio, &text);
+    }
     if let Some(e) = &args.emotion {
+        if e.trim() == "auto" {
+            bail!("--emotion auto reads the emotion from a recording: give one with --audio FILE");
+        }
         model.parse_point(e)?;
     }
     let script = match (&args.script, &args.file, &args.text) {
@@ -139,13 +158,54 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let interrupted = on_interrupt();
     let plan = Plan::new(&script, &settings, &model)?;
+    render(&args, &settings, &plan, &interrupted)
+}
+
+/// `record --audio`: the face speaks a voice recording; the recording is the sound.
+fn record_recording(
+    args: &Args,
+    settings: &RecordSettings,
+    model: &talking_head::emotion::EmotionModel,
+    audio: &std::path::Path,
+    text: &str,
+) -> anyhow::Result<()> {
+    let interrupted = on_interrupt();
+    let voice = settings
+        .voice
+        .as_deref()
+        .unwrap_or(talking_head::speech::voice::DEFAULT_VOICE);
+    let mut spoken = super::recording::speak_recording(audio, text, voice)?;
+    let emotion = super::recording::recording_emotion(args.emotion.as_deref(), model, &spoken)?;
+    spoken.alignment.show_emotion(emotion);
+    let mono = spoken.recording.mono();
+    let utterance =
+        talking_head::animation::Utterance::new(&spoken.alignment.documents, mono.sample_rate);
+    let plan = Plan::for_recording(&utterance, mono, audio, emotion, settings, model)?;
+    render(args, settings, &plan, &interrupted)
+}
+
+/// Renders a plan into the output named by `--out`.
+fn render(
+    args: &Args,
+    settings: &RecordSettings,
+    plan: &Plan,
+    interrupted: &Arc<AtomicBool>,
+) -> anyhow::Result<()> {
+    let (width, height) = (settings.width, settings.height);
     if interrupted.load(Ordering::SeqCst) {
         return Err(talking_head::record::RecordError::Cancelled.into());
     }
     for n in &plan.notes {
         eprintln!("note: {n}");
     }
-    let sink = Sink::open(&args.out, width, height, settings.fps, &plan.audio)?;
+    let sink = Sink::open_with_soundtrack(
+        &args.out,
+        width,
+        height,
+        settings.fps,
+        &plan.audio,
+        plan.soundtrack.as_deref(),
+    )?;
     if !sink.wants_frames() {
         sink.finish()?;
         println!(
@@ -157,12 +217,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let head = Arc::new(super::head_model(None)?);
     let mut sim = Simulator::new(head.clone())?;
-    let mut frames = FrameRenderer::new(head, &settings)?;
+    let mut frames = FrameRenderer::new(head, settings)?;
     let total = plan.frame_count(settings.fps);
     let mut progress = Progress::new(total, args.quiet);
     let (report, note) = render_plan(
-        &plan,
-        &settings,
+        plan,
+        settings,
         &mut sim,
         &mut frames,
         sink,

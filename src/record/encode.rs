@@ -101,8 +101,9 @@ pub fn check_destination(path: &Path) -> Result<(), RecordError> {
             std::fs::read_dir(path).map_err(|e| bad(format!("cannot read the folder: {e}")))?;
         for entry in entries.flatten() {
             let name = entry.file_name().to_string_lossy().into_owned();
-            let ours =
-                name == "audio.wav" || (name.starts_with("frame_") && name.ends_with(".png"));
+            let ours = name == "audio.wav"
+                || name.starts_with("audio.")
+                || (name.starts_with("frame_") && name.ends_with(".png"));
             if !ours {
                 return Err(bad(format!(
                     "the folder exists and holds other files ({name}); give a new folder name"
@@ -136,22 +137,66 @@ fn partial_name(path: &Path) -> PathBuf {
 
 /// The ffmpeg command line that joins a PNG folder and its WAV into an MP4.
 pub fn join_command(folder: &Path, fps: u32, out: &Path) -> String {
+    join_command_with(folder, "audio.wav", fps, out)
+}
+
+/// The ffmpeg command line that joins a PNG folder and its sound file `audio` (a name inside
+/// the folder) into an MP4.
+fn join_command_with(folder: &Path, audio: &str, fps: u32, out: &Path) -> String {
     format!(
-        "ffmpeg -y -framerate {fps} -i '{}/frame_%06d.png' -i '{}/audio.wav' -c:v libx264 -pix_fmt yuv420p -crf 18 -c:a aac -b:a 160k -shortest '{}'",
+        "ffmpeg -y -framerate {fps} -i '{}/frame_%06d.png' -i '{}/{audio}' -c:v libx264 -pix_fmt yuv420p -crf 18 -c:a aac -b:a 160k -shortest '{}'",
         folder.display(),
         folder.display(),
         out.display()
     )
 }
 
+/// The name a sound track file takes in a PNG folder: `audio.` and its own extension.
+fn soundtrack_name(soundtrack: &Path) -> String {
+    let ext = soundtrack
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_else(|| "wav".into());
+    format!("audio.{ext}")
+}
+
+/// Puts the sound at `to`: a copy of the soundtrack file when there is one (and it is a WAV
+/// where a WAV is wanted), else `audio` written as a WAV.
+fn write_sound(
+    to: &Path,
+    audio: &Pcm,
+    soundtrack: Option<&Path>,
+    must_be_wav: bool,
+) -> Result<(), RecordError> {
+    let io = |reason: String| RecordError::Io {
+        path: to.display().to_string(),
+        reason,
+    };
+    match soundtrack {
+        Some(src)
+            if !must_be_wav
+                || src
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("wav")) =>
+        {
+            std::fs::copy(src, to)
+                .map(|_| ())
+                .map_err(|e| io(format!("cannot copy {}: {e}", src.display())))
+        }
+        _ => write_wav(to, audio, None).map_err(|e| io(e.to_string())),
+    }
+}
+
 enum Kind {
     Ffmpeg {
         child: Option<Child>,
         stdin: Option<ChildStdin>,
-        audio: PathBuf,
+        /// The temporary WAV ffmpeg reads (none when it reads the soundtrack file itself).
+        audio: Option<PathBuf>,
     },
     Png {
         folder: PathBuf,
+        audio_name: String,
     },
     Wav,
 }
@@ -178,6 +223,20 @@ impl Sink {
         fps: u32,
         audio: &Pcm,
     ) -> Result<Sink, RecordError> {
+        Self::open_with_soundtrack(path, width, height, fps, audio, None)
+    }
+
+    /// Like [`Sink::open`], but the output's sound is the file `soundtrack` as it is (copied
+    /// into a PNG folder or a WAV output, read by ffmpeg for a video) when one is given;
+    /// `audio` is its mono mix, written only where a WAV is needed and the file is not one.
+    pub fn open_with_soundtrack(
+        path: &Path,
+        width: u32,
+        height: u32,
+        fps: u32,
+        audio: &Pcm,
+        soundtrack: Option<&Path>,
+    ) -> Result<Sink, RecordError> {
         check_destination(path)?;
         let kind = OutputKind::for_path(path)?;
         let partial = partial_name(path);
@@ -187,22 +246,16 @@ impl Sink {
         };
         let kind = match kind {
             OutputKind::Wav => {
-                write_wav(&partial, audio, None).map_err(|e| RecordError::Io {
-                    path: partial.display().to_string(),
-                    reason: e.to_string(),
-                })?;
+                write_sound(&partial, audio, soundtrack, true)?;
                 Kind::Wav
             }
             OutputKind::PngFolder => {
                 std::fs::create_dir_all(&partial).map_err(io)?;
-                write_wav(&partial.join("audio.wav"), audio, None).map_err(|e| {
-                    RecordError::Io {
-                        path: partial.display().to_string(),
-                        reason: e.to_string(),
-                    }
-                })?;
+                let audio_name = soundtrack.map_or_else(|| "audio.wav".into(), soundtrack_name);
+                write_sound(&partial.join(&audio_name), audio, soundtrack, false)?;
                 Kind::Png {
                     folder: partial.clone(),
+                    audio_name,
                 }
             }
             OutputKind::Mp4 => {
@@ -211,12 +264,19 @@ impl Sink {
                         program: ffmpeg_program().display().to_string(),
                     });
                 }
-                // The audio goes in as a WAV file next to the partial video.
-                let audio_path = partial.with_extension("wav");
-                write_wav(&audio_path, audio, None).map_err(|e| RecordError::Io {
-                    path: audio_path.display().to_string(),
-                    reason: e.to_string(),
-                })?;
+                // The audio goes in as a WAV file next to the partial video, or straight
+                // from the soundtrack file.
+                let (audio_path, temporary) = match soundtrack {
+                    Some(src) => (src.to_path_buf(), None),
+                    None => {
+                        let wav = partial.with_extension("wav");
+                        write_wav(&wav, audio, None).map_err(|e| RecordError::Io {
+                            path: wav.display().to_string(),
+                            reason: e.to_string(),
+                        })?;
+                        (wav.clone(), Some(wav))
+                    }
+                };
                 let ext = path
                     .extension()
                     .map(|e| e.to_string_lossy().into_owned())
@@ -249,7 +309,7 @@ impl Sink {
                     kind: Kind::Ffmpeg {
                         child: Some(child),
                         stdin,
-                        audio: audio_path,
+                        audio: temporary,
                     },
                     width,
                     height,
@@ -306,7 +366,7 @@ impl Sink {
                     return Err(RecordError::Encoder(why));
                 }
             }
-            Kind::Png { folder } => {
+            Kind::Png { folder, .. } => {
                 let file = folder.join(format!("frame_{:06}.png", self.frames + 1));
                 let img = image::RgbaImage::from_raw(self.width, self.height, rgba.to_vec())
                     .ok_or_else(|| RecordError::Internal("frame size mismatch".into()))?;
@@ -337,15 +397,22 @@ impl Sink {
                 let out = child
                     .wait_with_output()
                     .map_err(|e| RecordError::Encoder(format!("waiting for ffmpeg failed: {e}")))?;
-                let _ = std::fs::remove_file(&*audio);
+                if let Some(a) = audio.take() {
+                    let _ = std::fs::remove_file(a);
+                }
                 if !out.status.success() {
                     return Err(RecordError::Encoder(stderr_tail(&out.stderr)));
                 }
                 None
             }
-            Kind::Png { .. } => Some(format!(
+            Kind::Png { audio_name, .. } => Some(format!(
                 "to make a video of it: {}",
-                join_command(&self.path, self.fps, &self.path.with_extension("mp4"))
+                join_command_with(
+                    &self.path,
+                    audio_name,
+                    self.fps,
+                    &self.path.with_extension("mp4")
+                )
             )),
         };
         if self.path.is_dir() {
@@ -397,7 +464,9 @@ impl Drop for Sink {
                 let _ = c.kill();
                 let _ = c.wait();
             }
-            let _ = std::fs::remove_file(&*audio);
+            if let Some(a) = audio.take() {
+                let _ = std::fs::remove_file(a);
+            }
         }
         if self.partial.is_dir() {
             let _ = std::fs::remove_dir_all(&self.partial);

@@ -132,6 +132,9 @@ pub struct Plan {
     pub duration_ms: f64,
     /// Notes for the user (voice fallback, warnings of the front end).
     pub notes: Vec<String>,
+    /// The file whose sound the output carries, untouched, instead of `audio` (a recording
+    /// the face speaks; `audio` then holds its mono mix).
+    pub soundtrack: Option<std::path::PathBuf>,
     parts: Vec<PartPlan>,
     breaths: BreathPlan,
     signs: BodilySigns,
@@ -243,15 +246,66 @@ impl Plan {
             },
             duration_ms,
             notes,
+            soundtrack: None,
             parts,
             breaths: BreathPlan::default(),
             signs,
         };
+        plan.plan_breathing(&speech, settings.settle_s);
+        Ok(plan)
+    }
+
+    /// Plans a recording of a voice recording that the face speaks: `utterance` is the
+    /// recording's alignment on its own time-line (`audio`, its mono mix, lasts exactly as
+    /// long), `idle` the emotion shown. No lead-in or tail is added: the video lasts as long
+    /// as the recording, whose file (`soundtrack`) is the video's sound.
+    pub fn for_recording(
+        utterance: &Utterance,
+        audio: Pcm,
+        soundtrack: &std::path::Path,
+        idle: EmotionPoint,
+        settings: &RecordSettings,
+        model: &EmotionModel,
+    ) -> Result<Plan, RecordError> {
+        settings.validate()?;
+        let signs = BodilySigns::builtin(&model.lexicon)
+            .map_err(|e| RecordError::Internal(e.to_string()))?;
+        let config = AnimationConfig {
+            idle,
+            seed: settings.seed,
+            ..AnimationConfig::default()
+        };
+        let animator = Animator::new(utterance, &config, model)
+            .map_err(|e| RecordError::Internal(e.to_string()))?;
+        let speech: Vec<(f64, f64)> = utterance
+            .sentences
+            .iter()
+            .flat_map(|s| s.phrases.iter().map(|p| (p.start_ms, p.end_ms)))
+            .collect();
+        let mut plan = Plan {
+            duration_ms: audio.duration_ms(),
+            audio,
+            notes: Vec::new(),
+            soundtrack: Some(soundtrack.to_path_buf()),
+            parts: vec![PartPlan {
+                start_ms: 0.0,
+                animator,
+            }],
+            breaths: BreathPlan::default(),
+            signs,
+        };
+        plan.plan_breathing(&speech, settings.settle_s);
+        Ok(plan)
+    }
+
+    /// Breaths for the whole time-line, taken in the pauses between the `speech` stretches
+    /// (ms), at the rate of the activation shown.
+    fn plan_breathing(&mut self, speech: &[(f64, f64)], settle_s: f64) {
         let breaths = {
-            let activation = |t_s: f64| plan.emotion_at(t_s * 1000.0).activation;
+            let activation = |t_s: f64| self.emotion_at(t_s * 1000.0).activation;
             BreathPlan::new(
-                &plan.signs.breathing,
-                duration_ms / 1000.0 + settings.settle_s + 1.0,
+                &self.signs.breathing,
+                self.duration_ms / 1000.0 + settle_s + 1.0,
                 &speech
                     .iter()
                     .map(|(s, e)| (s / 1000.0, e / 1000.0))
@@ -259,8 +313,7 @@ impl Plan {
                 &activation,
             )
         };
-        plan.breaths = breaths;
-        Ok(plan)
+        self.breaths = breaths;
     }
 
     /// Which part's animator speaks at `t_ms`, and the one before it.

@@ -30,7 +30,7 @@ pub fn rms(samples: &[f32]) -> f64 {
 }
 
 /// In-place radix-2 FFT; `re.len()` must be a power of two (other lengths are left as they are).
-fn fft(re: &mut [f64], im: &mut [f64]) {
+pub(crate) fn fft(re: &mut [f64], im: &mut [f64]) {
     let n = re.len();
     if n < 2 || !n.is_power_of_two() || im.len() != n {
         return;
