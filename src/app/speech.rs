@@ -18,13 +18,20 @@
 //!    animation's settling tail as silence, so the clock (which counts only samples played)
 //!    runs on until the face has come to rest.
 //!
+//! With a voice recording ([`SpeechRequest::recording`]) the worker instead reads the file,
+//! aligns it with the text box as its transcript (`crate::align`), reads the speaker's
+//! accents from it, and plays it as one part, the face's time-line on the recording's own.
+//!
 //! The next sentence is synthesized only when less than [`AHEAD_S`] of audio is left in the
 //! queue, so a new emotion reaches the voice at the next sentence, not several later.
 //! [`SpeechJob::stop`] cancels: the worker stops feeding the queue and closes the output, and
 //! the simulation thread drops the utterance at its next step.
 
 use super::sim_thread::{SimCommand, SpeechPart, SpeechStart};
+use crate::align::prosody::{self, F0Track};
+use crate::align::Aligner;
 use crate::animation::{AnimationConfig, Animator, Utterance};
+use crate::audio::decode::read_audio;
 use crate::audio::ring::StreamWriter;
 use crate::audio::{AudioError, Output, Pace};
 use crate::controls::FaceControls;
@@ -112,6 +119,9 @@ pub struct SpeechRequest {
     pub voice: String,
     /// The seed of blinks and glances.
     pub seed: u64,
+    /// A voice recording of the text to play instead of our voice (the text is its
+    /// transcript): the face speaks it, lip-synced from the alignment.
+    pub recording: Option<std::path::PathBuf>,
 }
 
 /// A running (or finished) utterance, held by the UI.
@@ -283,6 +293,9 @@ impl Worker {
         if text.trim().is_empty() {
             return Err("there is nothing to say: type some text first".into());
         }
+        if let Some(path) = &self.request.recording {
+            return self.speak_recording(path, text);
+        }
         let format = InputFormat::detect(text);
         let opened = open_voice(&self.request.voice).map_err(|e| e.to_string())?;
         if let Some(n) = &opened.note {
@@ -397,6 +410,77 @@ impl Worker {
             std::thread::sleep(Duration::from_millis(10));
         }
         drop(o);
+        Ok(())
+    }
+
+    /// Plays a voice recording with the face: aligned with its transcript `text`, the
+    /// speaker's accents read from it, the whole recording one part of the utterance.
+    fn speak_recording(&self, path: &std::path::Path, text: &str) -> Result<(), String> {
+        let recording = read_audio(path).map_err(|e| e.to_string())?;
+        let mono = recording.mono();
+        let aligner = Aligner::open(&self.request.voice).map_err(|e| e.to_string())?;
+        for n in &aligner.notes {
+            self.note(n.clone());
+        }
+        let mut alignment = aligner
+            .align(&mono, text)
+            .map_err(|e| format!("cannot align the recording with the text: {e}"))?;
+        for n in &alignment.notes {
+            self.note(n.clone());
+        }
+        if self.cancelled() {
+            return Ok(());
+        }
+        prosody::apply(&mut alignment, &F0Track::new(&mono));
+        let mood = self.mood();
+        alignment.show_emotion(mood.point);
+        let rate = mono.sample_rate;
+        let utterance = Utterance::new(&alignment.documents, rate);
+        let config = AnimationConfig {
+            idle: mood.point,
+            seed: self.request.seed,
+            rule: mood.rule,
+            ..AnimationConfig::default()
+        };
+        let animator =
+            Arc::new(Animator::new(&utterance, &config, &self.model).map_err(|e| e.to_string())?);
+        let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
+            .map_err(|e| format!("cannot play the recording: {e}"))?;
+        let ms_per_sample = 1000.0 / f64::from(rate);
+        let lead_ms = -animator.start_ms().min(0.0);
+        let tail_ms = (animator.duration_ms() - animator.audio_ms()).max(0.0);
+        self.send(SimCommand::Speak(SpeechStart {
+            id: self.request.id,
+            clock: Arc::new(o.clock()),
+            lead_ms,
+        }))?;
+        w.push_all(
+            &vec![0.0f32; (lead_ms / ms_per_sample).round() as usize],
+            &self.cancel,
+        );
+        self.send(SimCommand::SpeechPart(
+            self.request.id,
+            Box::new(SpeechPart {
+                start_ms: 0.0,
+                animator,
+                base: mood.blend,
+                base_activation: mood.point.activation,
+            }),
+        ))?;
+        if let Ok(mut s) = self.shared.lock() {
+            s.planned.push(mood.point);
+        }
+        self.set(SpeechStatus::Speaking { sentence: 1 });
+        w.push_all(&mono.samples, &self.cancel);
+        self.send(SimCommand::SpeechEnd(self.request.id))?;
+        w.push_all(
+            &vec![0.0f32; (tail_ms / ms_per_sample).round() as usize],
+            &self.cancel,
+        );
+        drop(w);
+        while !o.is_done() && !self.cancelled() {
+            std::thread::sleep(Duration::from_millis(10));
+        }
         Ok(())
     }
 

@@ -3,6 +3,8 @@
 //! voice, Speak and Stop). [`App`] is the eframe application; its [`App::ui`] is the
 //! whole window and runs in egui_kittest too (without a GPU the face area says so).
 
+mod voice_recording;
+
 use super::face_view::{view_mode, CameraControl, FaceCallback, FaceResources};
 use super::record::{default_output_folder, next_output, RecordJob, RecordRequest, RecordStatus};
 use super::settings::Settings;
@@ -23,6 +25,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+pub use voice_recording::file_dialog_available;
 
 /// The head, ready for the simulation and the renderer (made on the "head-load" thread).
 pub struct LoadedHead {
@@ -101,6 +104,8 @@ pub struct SpeechPanel {
     pub voice: String,
     /// A message about the last request (e.g. that there was nothing to say).
     pub message: Option<String>,
+    /// The path of a voice recording of the text, to play with the face.
+    pub recording_path: String,
 }
 
 impl Default for SpeechPanel {
@@ -109,6 +114,7 @@ impl Default for SpeechPanel {
             text: "Hello! I can speak, and I can show how I feel.".into(),
             voice: DEFAULT_VOICE.into(),
             message: None,
+            recording_path: String::new(),
         }
     }
 }
@@ -160,6 +166,8 @@ pub struct App {
     pub record_folder: PathBuf,
     record: Option<RecordJob>,
     record_message: Option<String>,
+    /// The "Open recording…" file dialog under way, on its own thread.
+    file_dialog: Option<Receiver<Option<PathBuf>>>,
 }
 
 impl App {
@@ -215,6 +223,7 @@ impl App {
             record_folder: default_output_folder(),
             record: None,
             record_message: None,
+            file_dialog: None,
         }
         .with_bodily_signs()
     }
@@ -355,6 +364,11 @@ impl App {
 
     /// Speaks the text box with the current emotion and voice (what the Speak button does).
     pub fn speak(&mut self) {
+        self.start_speech(None);
+    }
+
+    /// Speaks the text box, or plays `recording` with the text box as its transcript.
+    pub(super) fn start_speech(&mut self, recording: Option<PathBuf>) {
         self.stop_speaking();
         self.speech_panel.message = None;
         if self.speech_panel.text.trim().is_empty() {
@@ -374,6 +388,7 @@ impl App {
             text: self.speech_panel.text.clone(),
             voice: self.speech_panel.voice.clone(),
             seed: self.speech_ids,
+            recording,
         };
         match SpeechJob::start(
             request,
@@ -577,6 +592,7 @@ impl App {
                 .hint_text("Type what the face should say. SSML or EmotionML: start with the tag."),
         )
         .labelled_by(label.id);
+        self.voice_recording_ui(ui);
         self.record_ui(ui);
     }
 
