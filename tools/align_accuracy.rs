@@ -8,6 +8,10 @@
 //!
 //!     cargo run --release --example align_accuracy -- DIR [--voices slt,ked] [--sentences 11-20]
 //!         [--voice kal] [--no-refine] [--detail] [--warps 0.9,1.0,1.1] [--hop 5]
+//!         [--voicing-weight 2] [--exclude-into p,t,k]
+//!
+//! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
+//! reports voiceless stops' phoneme events after their closure has begun).
 //!
 //! Prints one Markdown table row per voice: boundaries scored (of the reference's), the share
 //! within 20 ms and within 50 ms, mean and median absolute error.
@@ -33,6 +37,8 @@ struct Options {
     detail: bool,
     warps: Option<Vec<f64>>,
     hop_ms: Option<f64>,
+    voicing_weight: Option<f32>,
+    exclude_into: Vec<String>,
 }
 
 fn options() -> Result<Options, String> {
@@ -46,6 +52,8 @@ fn options() -> Result<Options, String> {
         detail: false,
         warps: None,
         hop_ms: None,
+        voicing_weight: None,
+        exclude_into: Vec::new(),
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -71,6 +79,18 @@ fn options() -> Result<Options, String> {
                 let list = args.next().ok_or("--warps needs a list")?;
                 let w: Result<Vec<f64>, _> = list.split(',').map(str::parse).collect();
                 o.warps = Some(w.map_err(|_| "bad --warps")?);
+            }
+            "--exclude-into" => {
+                o.exclude_into = args
+                    .next()
+                    .ok_or("--exclude-into needs phones")?
+                    .split(',')
+                    .map(String::from)
+                    .collect()
+            }
+            "--voicing-weight" => {
+                let w = args.next().ok_or("--voicing-weight needs a number")?;
+                o.voicing_weight = Some(w.parse().map_err(|_| "bad --voicing-weight")?);
             }
             "--hop" => {
                 let h = args.next().ok_or("--hop needs ms")?;
@@ -137,14 +157,18 @@ fn match_phones(ours: &[&str], reference: &[&str]) -> Vec<(usize, usize)> {
 
 /// Signed boundary errors (ms, ours minus the reference's) of one clip with the phones either
 /// side, and the number of reference boundaries.
-fn score(ours: &[AlignedPhone], reference: &Reference) -> (Vec<(f64, Phone, Phone)>, usize) {
+fn score(
+    ours: &[AlignedPhone],
+    reference: &Reference,
+    exclude_into: &[String],
+) -> (Vec<(f64, Phone, Phone)>, usize) {
     let our_names: Vec<&str> = ours.iter().map(|p| p.phone.name()).collect();
     let ref_names: Vec<&str> = reference.phones.iter().map(|p| p.0.as_str()).collect();
     let pairs = match_phones(&our_names, &ref_names);
     let mut errors = Vec::new();
     for w in pairs.windows(2) {
         let ((a, ra), (b, rb)) = (w[0], w[1]);
-        if b == a + 1 && rb == ra + 1 {
+        if b == a + 1 && rb == ra + 1 && !exclude_into.contains(&reference.phones[rb].0) {
             let ours_ms = ours[b].start_s * 1000.0;
             let ref_ms = reference.phones[rb].1 * 1000.0;
             errors.push((ours_ms - ref_ms, ours[a].phone, ours[b].phone));
@@ -171,6 +195,9 @@ fn main() -> Result<(), String> {
     if let Some(w) = &o.warps {
         aligner.config.warps = w.clone();
     }
+    if let Some(w) = o.voicing_weight {
+        aligner.config.voicing_weight = w;
+    }
     if let Some(h) = o.hop_ms {
         aligner.config.hop_ms = h;
     }
@@ -189,7 +216,7 @@ fn main() -> Result<(), String> {
             let a = aligner
                 .align(&rec, &reference.text)
                 .map_err(|e| format!("{}: {e}", wav.display()))?;
-            let (signed, n) = score(&a.phones, reference);
+            let (signed, n) = score(&a.phones, reference, &o.exclude_into);
             for &(e, pa, pb) in &signed {
                 let key = format!("{:?}", talking_head::align::refine::cue(pa, pb));
                 let entry = by_cue.entry(key).or_insert((0usize, 0usize, 0.0f64));
@@ -199,6 +226,9 @@ fn main() -> Result<(), String> {
             }
             let errors: Vec<f64> = signed.iter().map(|e| e.0.abs()).collect();
             if o.detail {
+                for &(e, pa, pb) in signed.iter().filter(|e| e.0.abs() > 50.0) {
+                    eprintln!("    {pa}-{pb}: {e:+.0} ms");
+                }
                 let within = errors.iter().filter(|e| **e <= 20.0).count();
                 eprintln!(
                     "{} warp {:.2}: {}/{} scored, {:.0} % within 20 ms",

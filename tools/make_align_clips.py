@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Speech with known phone boundaries from speakers that are not ours, for measuring the aligner.
 
-Each sentence of tools/harvard.txt is spoken by
+Each sentence of tools/harvard.txt (Harvard lists 1-2, numbered 1-20) and
+tools/harvard-list3.txt (list 3, numbered 21-30) is spoken by
   slt     Festival with the HTS voice cmu_us_slt_arctic_hts (a woman; Debian festvox-us-slt-hts)
   ked     Festival with the ked diphone voice (a man; Debian festvox-kdlpc16k)
   kal     Festival with the kal diphone voice (the speaker of our own default voice: a sanity
@@ -17,7 +18,7 @@ starts (espeakEVENT_PHONEME, through libespeak-ng with ctypes).
 
 Needs Debian festival, festvox-us-slt-hts, festvox-kdlpc16k, festvox-kallpc16k, espeak-ng.
 
-    python3 tools/make_align_clips.py OUT [--voices slt,ked,kal,espeak] [--sentences 1-20]
+    python3 tools/make_align_clips.py OUT [--voices slt,ked,kal,espeak] [--sentences 1-30]
     python3 tools/make_align_clips.py --test-clips tests/data/align
 
 --test-clips makes the few short clips the tests use, from sentences of Harvard list 2 (which
@@ -67,9 +68,11 @@ ESPEAK_MODIFIERS = {";"}
 
 
 def read_sentences(spec):
+    """Sentences by number: 1-20 are tools/harvard.txt (lists 1-2), 21-30 list 3."""
     lines = [
         l.strip()
-        for l in open(os.path.join(HERE, "harvard.txt"), encoding="utf-8")
+        for name in ("harvard.txt", "harvard-list3.txt")
+        for l in open(os.path.join(HERE, name), encoding="utf-8")
         if l.strip() and not l.startswith("#")
     ]
     lo, hi = (int(x) for x in spec.split("-"))
@@ -269,7 +272,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out", nargs="?")
     ap.add_argument("--voices", default="slt,ked,kal,espeak")
-    ap.add_argument("--sentences", default="1-20", help="a range of lines of tools/harvard.txt")
+    ap.add_argument("--sentences", default="1-30", help="a range of sentence numbers (1-30)")
     ap.add_argument("--test-clips", metavar="DIR", help="make the tests' clips in DIR")
     args = ap.parse_args()
     if args.test_clips:

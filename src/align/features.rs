@@ -28,8 +28,11 @@ const HIGH_HZ: f64 = 7000.0;
 const FLOOR: f64 = 70.0 / 10.0 * std::f64::consts::LN_10;
 /// Half-width of the delta regression, ms.
 const DELTA_MS: f64 = 20.0;
-/// Dimensions of a feature vector: c1-c12 and the deltas of c0-c12.
-pub const DIM: usize = (CEPS - 1) + CEPS;
+/// Dimensions of a feature vector: c1-c12, the deltas of c0-c12, and voicing (see
+/// [`Features::set_voicing`]; 0 unless set).
+pub const DIM: usize = (CEPS - 1) + CEPS + 1;
+/// Where the voicing value sits in a frame.
+const VOICING: usize = DIM - 1;
 
 /// Features of one signal, frame by frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,6 +59,14 @@ impl Features {
     /// Frame `k`'s vector.
     pub fn frame(&self, k: usize) -> &[f32] {
         &self.values[k * DIM..(k + 1) * DIM]
+    }
+
+    /// Sets each frame's voicing value to `weight · voicing[k]` (voicing 0-1: how periodic the
+    /// frame is, or is expected to be), so that warping prefers to match voiced with voiced.
+    pub fn set_voicing(&mut self, voicing: &[f32], weight: f32) {
+        for (row, v) in self.values.chunks_exact_mut(DIM).zip(voicing) {
+            row[VOICING] = weight * v;
+        }
     }
 
     /// Frames `range`, as a new set (normalisation kept).
@@ -255,6 +266,7 @@ pub fn from_spectra(spectra: &Spectra, hop_ms: f64, warp: f64, speech_db: f32) -
     let hop_frames = ((DELTA_MS / hop_ms).round() as usize).max(1);
     let norm: f64 = (1..=hop_frames).map(|i| (i * i) as f64).sum::<f64>() * 2.0;
     let mut raw = vec![0.0f64; n * DIM];
+    // (The voicing value stays 0 here.)
     for t in 0..n {
         let row = &mut raw[t * DIM..(t + 1) * DIM];
         row[..CEPS - 1].copy_from_slice(&ceps[t][1..]);
@@ -275,7 +287,7 @@ pub fn from_spectra(spectra: &Spectra, hop_ms: f64, warp: f64, speech_db: f32) -
         (0..n).collect()
     };
     let mut values = vec![0.0f32; n * DIM];
-    for d in 0..DIM {
+    for d in 0..VOICING {
         let count = stats.len().max(1) as f64;
         let mean = stats.iter().map(|&t| raw[t * DIM + d]).sum::<f64>() / count;
         let var = stats

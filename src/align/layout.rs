@@ -328,7 +328,7 @@ mod tests {
         let words: Vec<&str> = layout.words.iter().map(|w| w.text.as_str()).collect();
         assert_eq!(
             words,
-            ["hello", "there", "my", "friend", "are", "you", "coming"]
+            ["Hello", "there", "my", "friend", "Are", "you", "coming"]
         );
         assert!(layout.words[3].ends_sentence && !layout.words[2].ends_sentence);
         assert!(layout.pause_after(1).is_some(), "a pause at the comma");

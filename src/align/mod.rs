@@ -121,6 +121,10 @@ pub struct AlignConfig {
     pub refine: bool,
     /// The shortest phone, ms.
     pub min_phone_ms: f64,
+    /// Weight of the voicing mismatch in the warping's frame distance (phone-class-aware
+    /// cost: a vowel of our speech against an unvoiced frame of the recording costs more);
+    /// 0 turns it off.
+    pub voicing_weight: f32,
 }
 
 impl Default for AlignConfig {
@@ -132,9 +136,10 @@ impl Default for AlignConfig {
             min_pause_ms: 150.0,
             margin_ms: 40.0,
             max_ratio: 2.5,
-            warps: vec![0.9, 1.0, 1.1, 1.2],
+            warps: vec![0.9, 1.0, 1.1, 1.2, 1.3],
             refine: true,
             min_phone_ms: 10.0,
+            voicing_weight: 3.0,
         }
     }
 }
@@ -307,7 +312,9 @@ impl Aligner {
         self.check_duration(&plain, &speech, synth_end - synth_start)?;
         let rec_region = widen(&speech, margin_frames(c), plain.len());
         let warp = self.choose_warp(&spectra, &first, &rec_region);
-        let rec = features::from_spectra(&spectra, c.hop_ms, warp, c.silence_db);
+        let mut rec = features::from_spectra(&spectra, c.hop_ms, warp, c.silence_db);
+        let voicing = refine::Voicing::new(&rec16);
+        rec.set_voicing(&voicing.periodicity(rec.len(), c.hop_ms), c.voicing_weight);
         let path = self.warp_regions(&rec, &rec_region, &first)?;
         let pauses = silence.pauses(&speech, c);
         let (docs, inserted) = self.pause_pass(first, &path, &pauses, c);
@@ -320,7 +327,6 @@ impl Aligner {
         let path = self.warp_regions(&rec, &rec_region, &second)?;
         let mut bounds = path.boundaries_ms(&second.layout);
         if c.refine {
-            let voicing = refine::voicing(&rec16);
             refine::refine(&mut bounds, &second.layout, &rec, &voicing);
         }
         enforce_min_durations(&mut bounds, c.min_phone_ms);
@@ -365,7 +371,9 @@ impl Aligner {
         }
         let at_rate = resample(&samples, rate, RATE);
         let c = &self.config;
-        let features = features::extract(&at_rate, c.hop_ms, 1.0, c.silence_db);
+        let mut features = features::extract(&at_rate, c.hop_ms, 1.0, c.silence_db);
+        let expected = expected_voicing(&layout, features.len(), c.hop_ms);
+        features.set_voicing(&expected, c.voicing_weight);
         Ok(Synthetic {
             docs,
             layout,
@@ -534,6 +542,21 @@ impl Aligner {
 const PAD_MS: f64 = 100.0;
 /// How far (ms) a pause of the recording may lie from the word boundary it is put at.
 const MAX_PAUSE_SHIFT_MS: f64 = 250.0;
+
+/// How voiced each frame of the synthetic speech (padded) is expected to be, from the class
+/// of the phone under way.
+fn expected_voicing(layout: &Layout, n: usize, hop_ms: f64) -> Vec<f32> {
+    let mut out = vec![0.0f32; n];
+    for s in &layout.slots {
+        let a = ((s.start_ms + PAD_MS) / hop_ms).round().max(0.0) as usize;
+        let b = (((s.end_ms + PAD_MS) / hop_ms).round() as usize).min(n);
+        let v = refine::expected_voicing(s.phone);
+        for x in out.iter_mut().take(b).skip(a) {
+            *x = v;
+        }
+    }
+    out
+}
 
 fn margin_frames(c: &AlignConfig) -> usize {
     (c.margin_ms / c.hop_ms).round() as usize

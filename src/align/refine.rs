@@ -11,7 +11,9 @@
 
 use super::features::{Features, RATE};
 use super::layout::Layout;
-use crate::speech::analysis::{track_pitch, voicing_changes, PitchConfig, VoicingChange};
+use crate::speech::analysis::{
+    track_pitch, voicing_changes, PitchConfig, PitchFrame, VoicingChange,
+};
 use crate::speech::{Phone, PhoneClass};
 
 /// How far a voicing change may be from the path's boundary, ms.
@@ -76,19 +78,63 @@ pub fn cue(a: Phone, b: Phone) -> Cue {
     Cue::Spectral
 }
 
-/// The voicing changes of the recording (mono at the analysis rate).
-pub fn voicing(samples: &[f32]) -> Vec<VoicingChange> {
-    let config = PitchConfig {
-        hop_ms: 2.5,
-        min_hz: 70.0,
-        max_hz: 400.0,
-        ..PitchConfig::default()
-    };
-    voicing_changes(&track_pitch(samples, RATE, &config), 0.5, -50.0)
+/// The recording's voicing: YIN frames every 2.5 ms (mono at the analysis rate).
+#[derive(Debug, Clone)]
+pub struct Voicing {
+    frames: Vec<PitchFrame>,
+    /// Where voicing starts and stops.
+    pub changes: Vec<VoicingChange>,
+}
+
+impl Voicing {
+    /// Tracks the voicing of `samples`.
+    pub fn new(samples: &[f32]) -> Voicing {
+        let config = PitchConfig {
+            hop_ms: 2.5,
+            min_hz: 70.0,
+            max_hz: 400.0,
+            ..PitchConfig::default()
+        };
+        let frames = track_pitch(samples, RATE, &config);
+        let changes = voicing_changes(&frames, 0.5, -50.0);
+        Voicing { frames, changes }
+    }
+
+    /// How periodic the signal is at each of `n` frames every `hop_ms` (frame k at k·hop),
+    /// 0 (noise or silence) to 1 (clearly voiced).
+    pub fn periodicity(&self, n: usize, hop_ms: f64) -> Vec<f32> {
+        (0..n)
+            .map(|k| {
+                let t = k as f64 * hop_ms / 1000.0;
+                let i = self.frames.partition_point(|f| f.time_s < t);
+                let near = [i.checked_sub(1), Some(i)]
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|i| self.frames.get(i))
+                    .min_by(|a, b| (a.time_s - t).abs().total_cmp(&(b.time_s - t).abs()));
+                match near {
+                    Some(f) if f.rms_db > -50.0 => ((0.6 - f.aperiodicity) / 0.4).clamp(0.0, 1.0),
+                    _ => 0.0,
+                }
+            })
+            .collect()
+    }
+}
+
+/// How voiced a phone is expected to be: sonorants 1, voiced obstruents ½, the rest 0.
+pub fn expected_voicing(p: Phone) -> f32 {
+    if sonorant(p) {
+        1.0
+    } else if p.is_voiced() {
+        0.5
+    } else {
+        0.0
+    }
 }
 
 /// Moves each boundary (`bounds[k]` is the start of slot k, ms on the recording) to its cue.
-pub fn refine(bounds: &mut [f64], layout: &Layout, rec: &Features, voicing: &[VoicingChange]) {
+pub fn refine(bounds: &mut [f64], layout: &Layout, rec: &Features, voicing: &Voicing) {
+    let voicing = &voicing.changes[..];
     let change = spectral_change(rec);
     for k in 1..layout.slots.len() {
         let (a, b) = (layout.slots[k - 1].phone, layout.slots[k].phone);
