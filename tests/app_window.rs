@@ -32,6 +32,14 @@ fn app(clock: Arc<MockClock>) -> App {
     app
 }
 
+/// The emotion panel's word search: the window's first single-line text field (the speech
+/// panel below has the recording's path field too).
+fn word_search<'a>(h: &'a Harness<'_, App>) -> egui_kittest::Node<'a> {
+    h.get_all_by_role(Role::TextInput)
+        .next()
+        .expect("the word search field")
+}
+
 fn harness(clock: Arc<MockClock>) -> Harness<'static, App> {
     Harness::builder()
         .with_size(egui::vec2(1280.0, 900.0))
@@ -103,9 +111,9 @@ fn searching_a_word_in_the_window_sets_the_target() {
     let clock = Arc::new(MockClock::new());
     let mut h = harness(clock.clone());
     let _ = h.run_ok();
-    h.get_by_role(Role::TextInput).focus();
+    word_search(&h).focus();
     h.step();
-    h.get_by_role(Role::TextInput).type_text("nervous");
+    word_search(&h).type_text("nervous");
     h.step();
     h.step();
     let nervous = h
@@ -182,9 +190,9 @@ fn shame_blushes_the_face_over_seconds_and_the_blush_fades_slower() {
     let mut h = harness(clock.clone());
     let _ = h.run_ok();
     assert!(h.state().blush_level() < 0.01, "neutral does not blush");
-    h.get_by_role(Role::TextInput).focus();
+    word_search(&h).focus();
     h.step();
-    h.get_by_role(Role::TextInput).type_text("ashamed");
+    word_search(&h).type_text("ashamed");
     h.step();
     // One frame per simulation step, as the window draws while the face moves.
     let mut levels = Vec::new();
@@ -578,4 +586,24 @@ fn a_recording_can_be_cancelled_and_leaves_nothing_behind() {
         .collect();
     assert!(left.is_empty(), "nothing left behind: {left:?}");
     let _ = std::fs::remove_dir_all(&folder);
+}
+
+#[test]
+fn play_recording_names_a_missing_file_and_starts_nothing() {
+    let clock = Arc::new(MockClock::new());
+    let mut h = harness(clock.clone());
+    let _ = h.run_ok();
+    h.get_by_label("Play recording").click();
+    h.step();
+    let message = h.state().speech_panel.message.clone().expect("a message");
+    assert!(message.contains("path"), "{message}");
+    h.state_mut().speech_panel.recording_path = "no-such-recording.wav".into();
+    h.get_by_label("Play recording").click();
+    h.step();
+    let message = h.state().speech_panel.message.clone().expect("a message");
+    assert!(message.contains("no-such-recording.wav"), "{message}");
+    assert!(h.state().speech().is_none(), "no utterance");
+    // Shown under the buttons from the next frame on.
+    h.step();
+    h.get_by_label(message.as_str());
 }
