@@ -55,7 +55,8 @@ pub struct F0Track {
 }
 
 impl F0Track {
-    /// Tracks the pitch of a mono recording.
+    /// Tracks the pitch of a mono recording (brought to 16 kHz first: pitch needs no more,
+    /// and the tracker's work grows with the square of the rate).
     pub fn new(recording: &Pcm) -> F0Track {
         let config = PitchConfig {
             hop_ms: 10.0,
@@ -63,7 +64,10 @@ impl F0Track {
             max_hz: 450.0,
             ..PitchConfig::default()
         };
-        let frames = track_pitch(&recording.samples, recording.sample_rate, &config);
+        let rate = super::features::RATE;
+        let samples =
+            crate::audio::resample::resample(&recording.samples, recording.sample_rate, rate);
+        let frames = track_pitch(&samples, rate, &config);
         F0Track {
             frames,
             hop_s: 0.010,

@@ -78,7 +78,7 @@ pub fn cue(a: Phone, b: Phone) -> Cue {
     Cue::Spectral
 }
 
-/// The recording's voicing: YIN frames every 2.5 ms (mono at the analysis rate).
+/// The recording's voicing: YIN frames every 5 ms (mono at the analysis rate).
 #[derive(Debug, Clone)]
 pub struct Voicing {
     frames: Vec<PitchFrame>,
@@ -90,7 +90,7 @@ impl Voicing {
     /// Tracks the voicing of `samples`.
     pub fn new(samples: &[f32]) -> Voicing {
         let config = PitchConfig {
-            hop_ms: 2.5,
+            hop_ms: 5.0,
             min_hz: 70.0,
             max_hz: 400.0,
             ..PitchConfig::default()
