@@ -43,7 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .context("cannot write the alignment as JSON")?;
         outln!("{text}");
     } else {
-        print_table(a);
+        print_table(a)?;
     }
     if let Some(out) = &args.textgrid {
         eprintln!("wrote {}", out.display());
@@ -51,7 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn print_table(a: &Alignment) {
+fn print_table(a: &Alignment) -> anyhow::Result<()> {
     outln!(
         "{} words, {} phones in {:.3} s (vocal-tract warp {:.2})",
         a.words.len(),
@@ -74,6 +74,7 @@ fn print_table(a: &Alignment) {
             phones.join(", ")
         );
     }
+    Ok(())
 }
 
 /// The output's folder must exist and be writable before any work starts.

@@ -214,8 +214,7 @@ fn run_recording(args: &Args, audio: &std::path::Path, text: &str) -> anyhow::Re
     if args.json {
         print_json(&timeline, &skin, &utterance, args.seed)
     } else {
-        print_table(&timeline, &skin);
-        Ok(())
+        print_table(&timeline, &skin)
     }
 }
 
