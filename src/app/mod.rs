@@ -171,8 +171,12 @@ fn settings_with_user_config() -> Result<(Settings, Option<String>), AppError> {
     let Some(path) = crate::speech::synth::diphone::config::user_config_path() else {
         return Ok((settings, None));
     };
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    if !path.is_file() {
         return Ok((settings, None));
+    }
+    let text = match crate::limits::read_text_file(&path) {
+        Ok(t) => t,
+        Err(e) => return Ok((settings, Some(format!("{e}; the built-in settings are used")))),
     };
     match settings.apply_user_config(&text, &path) {
         Ok(_) => Ok((settings, None)),
@@ -270,6 +274,12 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
                 Box::new(face_stepper),
             );
             app.set_adapter(format!("{} ({:?})", info.name, info.device_type));
+            let lost = app.gpu_lost_signal();
+            rs.device.set_device_lost_callback(move |reason, message| {
+                if let Ok(mut l) = lost.lock() {
+                    *l = Some(format!("{reason:?}: {}", crate::limits::quote(&message)));
+                }
+            });
             app.set_software_renderer(crate::render::is_software_adapter(&info));
             if let Some(n) = &config_note {
                 eprintln!("note: {n}");

@@ -3,6 +3,8 @@
 //! voice, Speak and Stop). [`App`] is the eframe application; its [`App::ui`] is the
 //! whole window and runs in egui_kittest too (without a GPU the face area says so).
 
+mod voice_recording;
+
 use super::face_view::{view_mode, CameraControl, FaceCallback, FaceResources};
 use super::quality::{FaceQuality, Step};
 use super::record::{default_output_folder, next_output, RecordJob, RecordRequest, RecordStatus};
@@ -25,6 +27,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
+pub use voice_recording::file_dialog_available;
 
 /// The head, ready for the simulation and the renderer (made on the "head-load" thread).
 pub struct LoadedHead {
@@ -108,6 +111,8 @@ pub struct SpeechPanel {
     pub voice: String,
     /// A message about the last request (e.g. that there was nothing to say).
     pub message: Option<String>,
+    /// The path of a voice recording of the text, to play with the face.
+    pub recording_path: String,
 }
 
 impl Default for SpeechPanel {
@@ -116,6 +121,7 @@ impl Default for SpeechPanel {
             text: "Hello! I can speak, and I can show how I feel.".into(),
             voice: DEFAULT_VOICE.into(),
             message: None,
+            recording_path: String::new(),
         }
     }
 }
@@ -193,6 +199,10 @@ pub struct App {
     pub record_folder: PathBuf,
     record: Option<RecordJob>,
     record_message: Option<String>,
+    /// Set (with the reason) by the GPU device's lost callback.
+    gpu_lost: Arc<Mutex<Option<String>>>,
+    /// The "Open recording…" file dialog under way, on its own thread.
+    file_dialog: Option<Receiver<Option<PathBuf>>>,
     /// The quality tier, its governor and the pacing of frames.
     quality: FaceQuality,
     /// The face drawn last and what it was drawn from.
@@ -256,6 +266,7 @@ impl App {
             head_mesh: None,
             camera: None,
             renderer_ready: false,
+            gpu_lost: Arc::new(Mutex::new(None)),
             nodes: Vec::new(),
             shown: Published::default(),
             notices,
@@ -283,6 +294,7 @@ impl App {
             animating: true,
             hold_face: false,
             face_state: (0, 0, true),
+            file_dialog: None,
         }
         .with_bodily_signs()
     }
@@ -457,6 +469,11 @@ impl App {
 
     /// Speaks the text box with the current emotion and voice (what the Speak button does).
     pub fn speak(&mut self) {
+        self.start_speech(None);
+    }
+
+    /// Speaks the text box, or plays `recording` with the text box as its transcript.
+    pub(super) fn start_speech(&mut self, recording: Option<PathBuf>) {
         self.stop_speaking();
         self.speech_panel.message = None;
         if self.speech_panel.text.trim().is_empty() {
@@ -476,6 +493,7 @@ impl App {
             text: self.speech_panel.text.clone(),
             voice: self.speech_panel.voice.clone(),
             seed: self.speech_ids,
+            recording,
         };
         match SpeechJob::start(
             request,
@@ -679,6 +697,7 @@ impl App {
                 .hint_text("Type what the face should say. SSML or EmotionML: start with the tag."),
         )
         .labelled_by(label.id);
+        self.voice_recording_ui(ui);
         self.record_ui(ui);
     }
 
@@ -787,6 +806,22 @@ impl App {
         self.errors.push(e);
     }
 
+    /// Where the GPU device's lost callback reports (the reason); the window then stops
+    /// drawing the face and says so, while speech and recording go on.
+    pub fn gpu_lost_signal(&self) -> Arc<Mutex<Option<String>>> {
+        Arc::clone(&self.gpu_lost)
+    }
+
+    fn check_gpu(&mut self) {
+        let lost = self.gpu_lost.lock().ok().and_then(|mut l| l.take());
+        if let Some(reason) = lost {
+            self.renderer_ready = false;
+            self.notice(format!(
+                "the graphics device was lost ({reason}): the face cannot be drawn until the app is restarted; speaking and recording still work"
+            ));
+        }
+    }
+
     /// The whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let now = self.clock.now();
@@ -801,6 +836,7 @@ impl App {
                 eprintln!("note: quality {} ({what})", t.name);
             }
         }
+        self.check_gpu();
         if let Some(sim) = self.sim.as_mut().filter(|_| !self.hold_face) {
             self.shown.clone_from(&sim.latest());
         }

@@ -79,8 +79,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let look = match &args.look {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read the look file {}", path.display()))?;
+            let text = talking_head::limits::read_text_file(path)
+                .with_context(|| format!("the look file {}", path.display()))?;
             Look::from_toml(&text, &path.display().to_string())?
         }
         None => Look::builtin()?,
@@ -114,7 +114,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .clone();
     let (mut renderer, warnings) = Renderer::offscreen(&gpu, look, &head)?;
     for w in warnings {
-        eprintln!("warning: {w}");
+        super::warn(&w);
     }
     renderer.set_quality(&gpu.device, &tier)?;
     let mut target = OffscreenTarget::new(&gpu.device, width, height)?;
@@ -125,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     image
         .save_with_format(&args.png, image::ImageFormat::Png)
         .with_context(|| format!("cannot write {}", args.png.display()))?;
-    println!(
+    outln!(
         "wrote {} ({width}x{height}, {} after {:.1} s simulated, {} camera, {} view, {} quality, rendered on {})",
         args.png.display(),
         args.emotion,
