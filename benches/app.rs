@@ -6,6 +6,8 @@
 //!   waiting until the GPU has finished; on a machine without a GPU that is Mesa's software
 //!   renderer. Nothing is presented. The face is drawn anew every frame (a new simulation
 //!   state each time, as while it moves).
+//! - `app/window_frame_1280x720_<tier>_speaking`: the same on the tier the automatic choice
+//!   gives this adapter, while the face speaks (the synthesis worker busy beside the window).
 //! - `app/window_frame_1280x720_panels_only`: the same frame when no new state has come (a
 //!   repaint for the panels): the face is shown as drawn before.
 //! - `app/sim_step_period`: the simulation thread on the real clock with the real simulator:
@@ -18,10 +20,17 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use talking_head::app::headless::HeadlessWindow;
 use talking_head::app::sim_thread::{RealClock, SimConfig, SimThread};
+use talking_head::app::speech::silent_audio;
 use talking_head::app::window::LoadedHead;
 use talking_head::app::{face_stepper, App, Settings};
 use talking_head::emotion::EmotionModel;
 use talking_head::render::{Gpu, GpuOptions, Look, QualityChoice};
+
+/// What the face says while the speaking frames are measured: sentence after sentence, so the
+/// synthesis worker stays busy.
+const SPEECH: &str = "Hello! I can speak, and I can show how I feel. Today the weather is fine, \
+    and I would like to go for a walk in the park. Would you like to come with me? We could \
+    take the long way round, past the river and the old mill, and be back before dark.";
 
 fn window_frame(c: &mut Criterion) {
     let look = Look::builtin().expect("look");
@@ -66,6 +75,30 @@ fn window_frame(c: &mut Criterion) {
             })
         });
     }
+    // Speaking on the tier the automatic choice gives this adapter: the "tts" worker
+    // synthesizes sentence after sentence beside the window (audio to a silent sink on the
+    // wall clock), the face drawn anew every frame.
+    w.app.set_quality(QualityChoice::Auto).expect("auto");
+    let auto = w.app.quality().tier().expect("a tier").name.clone();
+    w.app
+        .set_quality(QualityChoice::Tier(auto.clone()))
+        .expect("the automatic tier");
+    w.app.set_audio_opener(silent_audio());
+    w.app.speech_panel.text = SPEECH.into();
+    w.app.speak();
+    for _ in 0..2 {
+        w.frame().expect("frame");
+    }
+    group.bench_function(format!("window_frame_1280x720_{auto}_speaking"), |b| {
+        b.iter(|| {
+            if !w.app.is_speaking() {
+                w.app.speak();
+            }
+            w.orbit_face(2.0);
+            w.frame().expect("frame")
+        })
+    });
+    w.app.stop_speaking();
     // The face stands still (the state shown is held): a repaint for the panels only.
     w.app.hold_face(true);
     for _ in 0..2 {

@@ -34,7 +34,13 @@ fn one_second(c: &mut Criterion) {
     let dir = std::env::temp_dir().join(format!("th-bench-record-{}", std::process::id()));
     let _ = std::fs::create_dir_all(&dir);
     let cases = [
-        ("one_second_1280x720_30fps_png", 1280, 720, "high", dir.join("frames")),
+        (
+            "one_second_1280x720_30fps_png",
+            1280,
+            720,
+            "high",
+            dir.join("frames"),
+        ),
         (
             "one_second_640x360_30fps_fast_mp4",
             640,

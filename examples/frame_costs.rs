@@ -76,7 +76,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let variant = |name: &str, f: &dyn Fn(&mut QualityTier)| variant_of(&high, name, f);
     cases.push(variant("msaa 1", &|t| t.msaa = 1));
     cases.push(variant("shadow pcf", &|t| t.shadow = ShadowTechnique::Pcf));
-    cases.push(variant("shadow baked", &|t| t.shadow = ShadowTechnique::Baked));
+    cases.push(variant("shadow baked", &|t| {
+        t.shadow = ShadowTechnique::Baked
+    }));
     cases.push(variant("1 lobe", &|t| t.specular_lobes = 1));
     cases.push(variant("no subsurface", &|t| t.subsurface = false));
     cases.push(variant("no pores", &|t| t.pores = false));
@@ -85,8 +87,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     cases.push(variant("scale 0.5", &|t| t.scale = 0.5));
     cases.push(variant_of(&fast, "scale 1", &|t| t.scale = 1.0));
     cases.push(variant_of(&fast, "scale 0.75", &|t| t.scale = 0.75));
-    cases.push(variant_of(&fast, "bilinear", &|t| t.upscale = Upscale::Bilinear));
-    cases.push(variant_of(&fast, "pcf", &|t| t.shadow = ShadowTechnique::Pcf));
+    cases.push(variant_of(&fast, "bilinear", &|t| {
+        t.upscale = Upscale::Bilinear
+    }));
+    cases.push(variant_of(&fast, "pcf", &|t| {
+        t.shadow = ShadowTechnique::Pcf
+    }));
     cases.push(variant_of(&fast, "anisotropy 4", &|t| t.anisotropy = 4));
     cases.push(variant("anisotropy 1", &|t| t.anisotropy = 1));
     if let Some(only) = std::env::var_os("ONLY") {

@@ -61,8 +61,9 @@ fn run(
 
 #[test]
 fn the_window_draws_no_more_often_than_the_simulation_publishes() {
-    let gpu = Gpu::new(&GpuOptions::from_env())
-        .unwrap_or_else(|e| panic!("this test needs a graphics adapter (a software one will do): {e}"));
+    let gpu = Gpu::new(&GpuOptions::from_env()).unwrap_or_else(|e| {
+        panic!("this test needs a graphics adapter (a software one will do): {e}")
+    });
     let clock = Arc::new(MockClock::new());
     let look = Look::builtin().expect("look");
     let model = EmotionModel::builtin().expect("emotions");
@@ -105,10 +106,7 @@ fn the_window_draws_no_more_often_than_the_simulation_publishes() {
     );
 
     // Still: no breathing, the face settles; then the window does not draw at all.
-    w.app
-        .sim()
-        .expect("sim")
-        .send(SimCommand::Breathing(None));
+    w.app.sim().expect("sim").send(SimCommand::Breathing(None));
     w.app.start_at(talking_head::emotion::EmotionPoint::NEUTRAL);
     let _settling = run(&mut w, &clock, 8000, &mut no_input);
     let still = run(&mut w, &clock, 1000, &mut no_input);

@@ -282,7 +282,10 @@ impl Fixture {
 /// The tiers other than `high`, from the look.
 fn cheaper_tiers() -> Vec<String> {
     let look = Look::builtin().expect("look");
-    look.quality.tiers[1..].iter().map(|t| t.name.clone()).collect()
+    look.quality.tiers[1..]
+        .iter()
+        .map(|t| t.name.clone())
+        .collect()
 }
 
 #[test]
@@ -355,7 +358,10 @@ fn the_cheaper_tiers_keep_the_face_and_its_expressions_readable() {
             surprise_brow > 3.0 && surprise_brow > 2.0 * joy_brow,
             "{name}: surprise at the brows {surprise_brow:.2}, joy's {joy_brow:.2}"
         );
-        assert!(surprise_eye > 2.0, "{name}: surprise at the eyes {surprise_eye:.2}");
+        assert!(
+            surprise_eye > 2.0,
+            "{name}: surprise at the eyes {surprise_eye:.2}"
+        );
         // The same face in a cheaper light: on average within a few 8-bit steps of high.
         assert!(
             to_high.mean_abs < 6.0,
@@ -1038,7 +1044,14 @@ fn paint_into(
     let depth_view = depth.create_view(&Default::default());
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     let drawn = r
-        .prepare(&gpu.device, &gpu.queue, &mut encoder, frame, view, [256, 256])
+        .prepare(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            frame,
+            view,
+            [256, 256],
+        )
         .expect("prepare");
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -1121,8 +1134,8 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
     let head = f.head.clone();
     let look = f.look.clone();
     drop(f);
-    let mut r = Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone())
-        .expect("renderer");
+    let mut r =
+        Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone()).expect("renderer");
     r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
     let view = View::new(Camera::framing(&head, CameraPreset::Front, &look.cameras));
     let (_, foreign) = paint_into(&mut r, &gpu, foreign_format(), &FrameState::rest(), &view);
@@ -1146,8 +1159,8 @@ fn a_repaint_for_the_panels_shows_the_face_without_drawing_it_again() {
     let head = f.head.clone();
     let look = f.look.clone();
     drop(f);
-    let mut r = Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone())
-        .expect("renderer");
+    let mut r =
+        Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone()).expect("renderer");
     r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
     let fast = look.quality.tier("fast").expect("fast").clone();
     r.set_quality(&gpu.device, &fast).expect("fast");
@@ -1160,7 +1173,9 @@ fn a_repaint_for_the_panels_shows_the_face_without_drawing_it_again() {
     let d = image_difference(&first, &again, 0).expect("same size");
     assert_eq!(d.max_abs, 0, "the face shown again is the face drawn");
     // Not the red the pass was cleared to: the face image covers the viewport.
-    assert!(again.pixels().all(|p| !(p.0[0] > 200 && p.0[1] < 40 && p.0[2] < 40)));
+    assert!(again
+        .pixels()
+        .all(|p| !(p.0[0] > 200 && p.0[1] < 40 && p.0[2] < 40)));
     let looking = rest.clone().with_gaze(0.3, 0.0);
     let (drawn, moved) = paint_into(&mut r, &gpu, foreign_format(), &looking, &view);
     assert!(drawn, "a new frame is drawn");

@@ -97,9 +97,7 @@ impl HeadlessWindow {
         );
         install_renderer(&mut egui.callback_resources, renderer);
         app.set_look(look);
-        app.set_software_renderer(crate::render::is_software_adapter(
-            &gpu.adapter.get_info(),
-        ));
+        app.set_software_renderer(crate::render::is_software_adapter(&gpu.adapter.get_info()));
         app.attach_head(
             head,
             Some((&gpu.device, &gpu.queue, &mut egui.callback_resources)),

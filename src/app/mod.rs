@@ -176,11 +176,19 @@ fn settings_with_user_config() -> Result<(Settings, Option<String>), AppError> {
     }
     let text = match crate::limits::read_text_file(&path) {
         Ok(t) => t,
-        Err(e) => return Ok((settings, Some(format!("{e}; the built-in settings are used")))),
+        Err(e) => {
+            return Ok((
+                settings,
+                Some(format!("{e}; the built-in settings are used")),
+            ))
+        }
     };
     match settings.apply_user_config(&text, &path) {
         Ok(_) => Ok((settings, None)),
-        Err(e) => Ok((settings, Some(format!("{e}; the built-in settings are used")))),
+        Err(e) => Ok((
+            settings,
+            Some(format!("{e}; the built-in settings are used")),
+        )),
     }
 }
 

@@ -306,11 +306,9 @@ impl Governor {
             self.fitting_since = now;
         }
         // Judge a full window only, and one that holds at least a few frames.
-        let full = self
-            .recent
-            .front()
-            .is_some_and(|(t, _)| now.saturating_sub(*t) + self.config.window / 10 >= self.config.window)
-            && self.recent.len() >= 4;
+        let full = self.recent.front().is_some_and(|(t, _)| {
+            now.saturating_sub(*t) + self.config.window / 10 >= self.config.window
+        }) && self.recent.len() >= 4;
         if full && self.index + 1 < self.tiers {
             let misses = self.recent.iter().filter(|(_, m)| *m).count();
             if misses as f64 > self.config.miss_share * self.recent.len() as f64 {
@@ -471,7 +469,10 @@ mod tests {
             [Step::Down, Step::Down],
             "{steps:?}"
         );
-        assert!(steps[1].0 - steps[0].0 >= Duration::from_secs(2), "{steps:?}");
+        assert!(
+            steps[1].0 - steps[0].0 >= Duration::from_secs(2),
+            "{steps:?}"
+        );
         assert_eq!(g.index(), 2);
         // Still slow on the fastest tier: it stays there.
         assert!(run(&mut g, &clock, 10.0, Duration::from_millis(60)).is_empty());
@@ -494,7 +495,12 @@ mod tests {
         assert_eq!(steps.iter().map(|s| s.1).collect::<Vec<_>>(), [Step::Down]);
         let left = steps[0].0;
         let until = (left + Duration::from_millis(19_500)).saturating_sub(clock.now());
-        let steps = run(&mut g, &clock, until.as_secs_f64(), Duration::from_millis(10));
+        let steps = run(
+            &mut g,
+            &clock,
+            until.as_secs_f64(),
+            Duration::from_millis(10),
+        );
         assert!(steps.is_empty(), "tried again too soon: {steps:?}");
         let steps = run(&mut g, &clock, 5.0, Duration::from_millis(10));
         assert_eq!(steps.iter().map(|s| s.1).collect::<Vec<_>>(), [Step::Up]);
@@ -505,7 +511,10 @@ mod tests {
         assert_eq!(steps.iter().map(|s| s.1).collect::<Vec<_>>(), [Step::Down]);
         let left = steps[0].0;
         let steps = run(&mut g, &clock, 45.0, Duration::from_millis(10));
-        assert!(!steps.is_empty() && steps.iter().all(|s| s.1 == Step::Up), "{steps:?}");
+        assert!(
+            !steps.is_empty() && steps.iter().all(|s| s.1 == Step::Up),
+            "{steps:?}"
+        );
         assert!(steps[0].0 - left >= Duration::from_secs(40), "{steps:?}");
     }
 

@@ -49,7 +49,9 @@ pub struct RenderSettings {
 impl RenderSettings {
     /// The quality asked for.
     pub fn quality_choice(&self) -> Result<QualityChoice, String> {
-        self.quality.parse().map_err(|e: crate::render::RenderError| e.to_string())
+        self.quality
+            .parse()
+            .map_err(|e: crate::render::RenderError| e.to_string())
     }
 }
 
@@ -134,7 +136,8 @@ impl Settings {
             }
         }
         let r = &s.render;
-        r.quality_choice().map_err(|e| err(format!("render.quality: {e}")))?;
+        r.quality_choice()
+            .map_err(|e| err(format!("render.quality: {e}")))?;
         for (name, v, lo, hi) in [
             ("target_fps", r.target_fps, 1.0, 240.0),
             ("miss_share", r.miss_share, 0.0, 1.0),

@@ -392,7 +392,8 @@ impl App {
 
     /// The look (lights, cameras, quality tiers) the face is framed and drawn with.
     pub fn set_look(&mut self, look: Look) {
-        self.quality.set_look(look.quality.clone(), self.clock.now());
+        self.quality
+            .set_look(look.quality.clone(), self.clock.now());
         self.look = Some(look);
     }
 
@@ -1054,15 +1055,15 @@ impl App {
                     blush: (self.blush.level.clamp(0.0, 1.0) * BLUSH_STEPS).round() as u32,
                 };
                 // A probe of the governor draws the face every frame, as a frame costs.
-                let same = !self.quality.probing()
-                    && self.face.as_ref().is_some_and(|(k, _)| *k == key);
+                let same =
+                    !self.quality.probing() && self.face.as_ref().is_some_and(|(k, _)| *k == key);
                 let frame = if same {
                     self.face.as_ref().map(|(_, f)| f.clone())
                 } else {
                     let dt = self.sim_config.dt();
-                    let (controls, _) = self
-                        .shown
-                        .interpolate(self.clock.now(), dt, &mut self.nodes);
+                    let (controls, _) =
+                        self.shown
+                            .interpolate(self.clock.now(), dt, &mut self.nodes);
                     match face_adapter::frame(head, &controls, Some(&self.nodes)) {
                         Ok(mut frame) => {
                             self.paint_blush(&mut frame);

@@ -461,7 +461,10 @@ impl FrameRenderer {
         let gpu = Gpu::new(&GpuOptions::from_env()).map_err(render_err)?;
         let tier = look
             .quality
-            .resolve(&settings.quality, is_software_adapter(&gpu.adapter.get_info()))
+            .resolve(
+                &settings.quality,
+                is_software_adapter(&gpu.adapter.get_info()),
+            )
             .map_err(render_err)?
             .clone();
         let (mut renderer, _warnings) =

@@ -321,13 +321,13 @@ mod tests {
         let look = Look::builtin().expect("look");
         let q = &look.quality;
         let cpu = [
-            info("llvmpipe (LLVM 15.0.6, 256 bits)", "llvmpipe", wgpu::DeviceType::Cpu),
-            // Some report another kind; the name gives them away.
             info(
-                "Microsoft Basic Render Driver",
-                "",
-                wgpu::DeviceType::Other,
+                "llvmpipe (LLVM 15.0.6, 256 bits)",
+                "llvmpipe",
+                wgpu::DeviceType::Cpu,
             ),
+            // Some report another kind; the name gives them away.
+            info("Microsoft Basic Render Driver", "", wgpu::DeviceType::Other),
             info(
                 "SwiftShader Device (Subzero)",
                 "SwiftShader driver",
@@ -337,7 +337,9 @@ mod tests {
         ];
         for a in &cpu {
             assert!(is_software_adapter(a), "{}", a.name);
-            let tier = q.resolve(&QualityChoice::Auto, is_software_adapter(a)).expect("tier");
+            let tier = q
+                .resolve(&QualityChoice::Auto, is_software_adapter(a))
+                .expect("tier");
             assert_eq!(tier.name, q.software, "{}", a.name);
             assert_ne!(tier.name, "high");
         }
@@ -371,7 +373,10 @@ mod tests {
     fn choices_parse_and_unknown_tiers_are_named() {
         let look = Look::builtin().expect("look");
         let q = &look.quality;
-        assert_eq!("AUTO".parse::<QualityChoice>().expect("auto"), QualityChoice::Auto);
+        assert_eq!(
+            "AUTO".parse::<QualityChoice>().expect("auto"),
+            QualityChoice::Auto
+        );
         let c: QualityChoice = " Balanced ".parse().expect("balanced");
         assert_eq!(q.resolve(&c, false).expect("tier").name, "balanced");
         let err = q

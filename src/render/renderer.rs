@@ -53,8 +53,8 @@ use super::gpu::Gpu;
 use super::look::Look;
 use super::offscreen::OffscreenTarget;
 use super::pipelines::{
-    shadow_pipeline, upscale_pipeline, Attachments, Layouts, Modules, ScenePipelines,
-    UpscaleRaw, SCENE_COLOR, SCENE_DEPTH, SHADOW_FORMAT,
+    shadow_pipeline, upscale_pipeline, Attachments, Layouts, Modules, ScenePipelines, UpscaleRaw,
+    SCENE_COLOR, SCENE_DEPTH, SHADOW_FORMAT,
 };
 use super::quality::{QualityTier, ShadowTechnique, Upscale};
 use super::scene::{FrameState, HeadMesh, Material, ViewMode};
@@ -289,10 +289,7 @@ impl Renderer {
             samples: target.samples,
         };
         let mut upscales = HashMap::new();
-        upscales.insert(
-            window,
-            upscale_pipeline(device, &modules, &layouts, window),
-        );
+        upscales.insert(window, upscale_pipeline(device, &modules, &layouts, window));
         let upscale_params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("upscale"),
             size: std::mem::size_of::<UpscaleRaw>() as u64,
@@ -557,7 +554,15 @@ impl Renderer {
         self.prepared_for = None;
         let size = self.tier.internal_size(viewport_px);
         self.ensure_face_target(device, size, true);
-        self.record_frame(device, queue, encoder, frame, view, size, Destination::FaceImage)?;
+        self.record_frame(
+            device,
+            queue,
+            encoder,
+            frame,
+            view,
+            size,
+            Destination::FaceImage,
+        )?;
         self.write_upscale_params(queue, size, viewport_px);
         self.prepared_for = Some(viewport_px);
         match &mut self.drawn {
