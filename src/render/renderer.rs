@@ -558,8 +558,7 @@ impl Renderer {
             device,
             queue,
             encoder,
-            frame,
-            view,
+            (frame, view),
             size,
             Destination::FaceImage,
         )?;
@@ -640,8 +639,7 @@ impl Renderer {
                 device,
                 &gpu.queue,
                 &mut encoder,
-                frame,
-                view,
+                (frame, view),
                 size,
                 Destination::Texture(target.view()),
             )?;
@@ -651,8 +649,7 @@ impl Renderer {
                 device,
                 &gpu.queue,
                 &mut encoder,
-                frame,
-                view,
+                (frame, view),
                 internal,
                 Destination::FaceImage,
             )?;
@@ -791,14 +788,14 @@ impl Renderer {
         });
     }
 
-    /// The CPU side, the uploads, and the shadow and scene passes of one frame drawn at `size`.
+    /// The CPU side, the uploads, and the shadow and scene passes of one frame (`scene`: what
+    /// is drawn and from where) drawn at `size`.
     fn record_frame(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
-        frame: &FrameState,
-        view: &View,
+        (frame, view): (&FrameState, &View),
         size: [u32; 2],
         dest: Destination<'_>,
     ) -> Result<(), RenderError> {
