@@ -2,9 +2,10 @@
 //! after it is made, for feeding the audio callback from the synthesis thread; and the
 //! playback clock the callback advances.
 //!
-//! Slots are `AtomicU32` holding `f32` bits, so the queue needs no `unsafe`. The producer
-//! owns the write index and the consumer the read index; each publishes its index with
-//! release ordering and reads the other's with acquire ordering.
+//! The queue is an [`rtrb`] ring buffer (the ecosystem's real-time-safe SPSC queue: wait-free
+//! push and pop, copying whole slices, its indices on separate cache lines); this module adds
+//! what the face needs around it: an end-of-stream mark, silence on underrun, and the
+//! [`PlaybackClock`], an atomic count of the samples the device has taken.
 //!
 //! ```
 //! use talking_head::audio::ring::stream;
@@ -16,18 +17,8 @@
 //! assert_eq!(rx.clock().samples_played(), 3);
 //! ```
 
-use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
-
-struct Shared {
-    slots: Box<[AtomicU32]>,
-    /// Total samples written (producer).
-    written: AtomicUsize,
-    /// Total samples read (consumer).
-    read: AtomicUsize,
-    /// No more samples will come.
-    finished: AtomicBool,
-}
 
 /// How far playback has got: the number of real samples the output has taken (underrun
 /// silence does not count), readable from any thread without locking.
@@ -72,32 +63,32 @@ impl PlaybackClock {
 
 /// The producing end (the synthesis side).
 pub struct StreamWriter {
-    shared: Arc<Shared>,
+    tx: rtrb::Producer<f32>,
+    /// No more samples will come (set by [`StreamWriter::finish`] or on drop).
+    finished: Arc<AtomicBool>,
     sample_rate: u32,
 }
 
 /// The consuming end (the audio callback).
 pub struct StreamReader {
-    shared: Arc<Shared>,
+    rx: rtrb::Consumer<f32>,
+    finished: Arc<AtomicBool>,
     clock: PlaybackClock,
 }
 
 /// A queue of `capacity` samples at `sample_rate` (capacity at least 1).
 pub fn stream(capacity: usize, sample_rate: u32) -> (StreamWriter, StreamReader) {
-    let slots: Box<[AtomicU32]> = (0..capacity.max(1)).map(|_| AtomicU32::new(0)).collect();
-    let shared = Arc::new(Shared {
-        slots,
-        written: AtomicUsize::new(0),
-        read: AtomicUsize::new(0),
-        finished: AtomicBool::new(false),
-    });
+    let (tx, rx) = rtrb::RingBuffer::new(capacity.max(1));
+    let finished = Arc::new(AtomicBool::new(false));
     (
         StreamWriter {
-            shared: Arc::clone(&shared),
+            tx,
+            finished: Arc::clone(&finished),
             sample_rate,
         },
         StreamReader {
-            shared,
+            rx,
+            finished,
             clock: PlaybackClock::new(sample_rate),
         },
     )
@@ -106,16 +97,8 @@ pub fn stream(capacity: usize, sample_rate: u32) -> (StreamWriter, StreamReader)
 impl StreamWriter {
     /// Queues as many of `samples` as fit; returns how many.
     pub fn push(&mut self, samples: &[f32]) -> usize {
-        let cap = self.shared.slots.len();
-        let w = self.shared.written.load(Ordering::Relaxed);
-        let r = self.shared.read.load(Ordering::Acquire);
-        let free = cap - (w - r);
-        let n = free.min(samples.len());
-        for (i, &s) in samples[..n].iter().enumerate() {
-            self.shared.slots[(w + i) % cap].store(s.to_bits(), Ordering::Relaxed);
-        }
-        self.shared.written.store(w + n, Ordering::Release);
-        n
+        let (pushed, _) = self.tx.push_partial_slice(samples);
+        pushed.len()
     }
 
     /// Queues all of `samples`, waiting (1 ms naps) while the queue is full. Returns false if
@@ -136,13 +119,12 @@ impl StreamWriter {
 
     /// Samples queued but not yet taken.
     pub fn pending(&self) -> usize {
-        let w = self.shared.written.load(Ordering::Relaxed);
-        w - self.shared.read.load(Ordering::Acquire)
+        self.tx.buffer().capacity() - self.tx.slots()
     }
 
     /// Marks the end of the stream: once the queue drains, the reader reports the end.
     pub fn finish(&self) {
-        self.shared.finished.store(true, Ordering::Release);
+        self.finished.store(true, Ordering::Release);
     }
 
     /// The stream's sample rate.
@@ -161,30 +143,29 @@ impl StreamReader {
     /// Fills `out` with queued samples, padding with silence when the queue runs dry; returns
     /// how many real samples it took. Never blocks, locks or allocates.
     pub fn pull(&mut self, out: &mut [f32]) -> usize {
-        let cap = self.shared.slots.len();
-        let r = self.shared.read.load(Ordering::Relaxed);
-        let w = self.shared.written.load(Ordering::Acquire);
-        let n = (w - r).min(out.len());
-        for (i, o) in out[..n].iter_mut().enumerate() {
-            *o = f32::from_bits(self.shared.slots[(r + i) % cap].load(Ordering::Relaxed));
-        }
-        out[n..].iter_mut().for_each(|o| *o = 0.0);
-        self.shared.read.store(r + n, Ordering::Release);
+        let (popped, rest) = self.rx.pop_partial_slice(out);
+        let n = popped.len();
+        rest.fill(0.0);
         self.clock.advance(n as u64);
         n
     }
 
     /// One sample, or `None` when nothing is queued (an underrun, or the end).
     pub fn next_sample(&mut self) -> Option<f32> {
-        let mut one = [0.0f32];
-        (self.pull(&mut one) == 1).then_some(one[0])
+        match self.rx.pop() {
+            Ok(s) => {
+                self.clock.advance(1);
+                Some(s)
+            }
+            Err(_) => None,
+        }
     }
 
     /// Whether the writer has finished and every sample has been taken.
     pub fn is_done(&self) -> bool {
-        self.shared.finished.load(Ordering::Acquire)
-            && self.shared.read.load(Ordering::Relaxed)
-                == self.shared.written.load(Ordering::Acquire)
+        // Every push happened before the mark was set, so once it is seen an empty queue
+        // is the end.
+        self.finished.load(Ordering::Acquire) && self.rx.is_empty()
     }
 
     /// The clock this reader advances.
