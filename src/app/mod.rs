@@ -7,7 +7,7 @@
 //!   paint callback ([`face_view`]) from an interpolation of the last two simulation states;
 //! - "sim" ([`sim_thread`]) steps the face ([`PhysicsStepper`]: `face::sim`) at a fixed 40 Hz on a drift-free schedule; the UI
 //!   sends it target controls over a bounded channel and reads its states from a triple buffer
-//!   ([`triple`]), so neither waits for the other;
+//!   (the `triple_buffer` crate), so neither waits for the other;
 //! - "head-load" builds the head and bakes its light once at start-up, so the window opens at
 //!   once;
 //! - "tts" ([`speech`]) turns the text box into speech and a face time-line sentence by
@@ -26,7 +26,6 @@ pub mod record;
 pub mod settings;
 pub mod sim_thread;
 pub mod speech;
-pub mod triple;
 pub mod window;
 
 pub use settings::Settings;

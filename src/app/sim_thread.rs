@@ -38,7 +38,6 @@
 //! assert_eq!(sim.latest().current.controls[Control::JawOpen], 0.5);
 //! ```
 
-use super::triple::{triple_buffer, Reader, Writer};
 use crate::animation::clock::MediaClock;
 use crate::animation::Animator;
 use crate::controls::{Control, FaceControls, CONTROL_COUNT};
@@ -48,6 +47,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
+use triple_buffer::{triple_buffer, Input, Output};
 
 /// What the thread needs to know about time.
 pub trait Clock: Send + Sync {
@@ -369,7 +369,7 @@ pub enum SimThreadError {
 pub struct SimThread {
     commands: SyncSender<SimCommand>,
     pending: Option<SimCommand>,
-    snapshots: Reader<Published>,
+    snapshots: Output<Published>,
     stop: Arc<AtomicBool>,
     step: Arc<AtomicU64>,
     inputs: Arc<Inputs>,
@@ -442,7 +442,7 @@ impl SimThread {
             stats: SimStats::default(),
             speaking: None,
         };
-        let (writer, reader) = triple_buffer(first);
+        let (writer, reader) = triple_buffer(&first);
         let stop = Arc::new(AtomicBool::new(false));
         let step = Arc::new(AtomicU64::new(0));
         let inputs = Arc::new(Inputs::default());
@@ -523,7 +523,7 @@ impl SimThread {
     }
 
     /// The newest published value (never waits for the thread).
-    pub fn latest(&mut self) -> std::sync::MutexGuard<'_, Published> {
+    pub fn latest(&mut self) -> &Published {
         self.snapshots.read()
     }
 
@@ -575,7 +575,7 @@ struct Worker {
     clock: Arc<dyn Clock>,
     config: SimConfig,
     commands: Receiver<SimCommand>,
-    out: Writer<Published>,
+    out: Input<Published>,
     stop: Arc<AtomicBool>,
     step: Arc<AtomicU64>,
     inputs: Arc<Inputs>,
@@ -840,7 +840,9 @@ impl Worker {
                 current.breath = volume;
             }
             {
-                let mut back = self.out.back();
+                // The back buffer holds what was published two swaps ago, so `clone_from`
+                // reuses its allocations.
+                let back = self.out.input_buffer_mut();
                 back.previous.clone_from(&previous);
                 back.current.clone_from(&current);
                 back.target = target;

@@ -689,7 +689,7 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.frames.tick();
         if let Some(sim) = &mut self.sim {
-            self.shown.clone_from(&sim.latest());
+            self.shown.clone_from(sim.latest());
         }
         let busy = self.status_ui(ui);
 
