@@ -75,7 +75,7 @@ fn diphone(c: &mut Criterion) {
     });
     let pcm = voice.synthesize(&segments).expect("synthesis");
     group.bench_function("resample_10s_16k_to_48k", |b| {
-        b.iter(|| resample(black_box(&pcm.samples), 16_000, 48_000))
+        b.iter(|| resample(black_box(&pcm.samples), 16_000, 48_000).expect("resamples"))
     });
     group.sample_size(10);
     group.bench_function("load_kal", |b| {

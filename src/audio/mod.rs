@@ -49,6 +49,16 @@ pub enum AudioError {
     /// A sample rate that cannot be used.
     #[error("sample rate {0} Hz is not supported")]
     BadRate(u32),
+    /// A sample-rate conversion failed.
+    #[error("cannot convert {from} Hz to {to} Hz: {message}")]
+    Resample {
+        /// The input's rate.
+        from: u32,
+        /// The rate asked for.
+        to: u32,
+        /// What the resampler said.
+        message: String,
+    },
     /// The mock device's thread failed.
     #[error("the audio thread could not start or stopped unexpectedly")]
     ThreadFailed,

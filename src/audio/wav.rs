@@ -39,7 +39,7 @@ pub fn write_wav(path: &Path, pcm: &Pcm, rate: Option<u32>) -> Result<(), AudioE
     let samples = if target == pcm.sample_rate {
         std::borrow::Cow::Borrowed(&pcm.samples[..])
     } else {
-        std::borrow::Cow::Owned(resample(&pcm.samples, pcm.sample_rate, target))
+        std::borrow::Cow::Owned(resample(&pcm.samples, pcm.sample_rate, target)?)
     };
     let spec = hound::WavSpec {
         channels: 1,
