@@ -1,9 +1,12 @@
-//! A progress line on the terminal: frames done, frames per second and time left.
+//! Rendering progress: frames done, frames per second and time left.
 //!
-//! On a terminal the line is redrawn in place (at most ten times a second); when standard
-//! error is not a terminal (a log file, CI) a plain line is printed at every tenth of the work.
+//! On a terminal it is an [`indicatif`] bar on standard error (redrawn in place at most ten
+//! times a second); when standard error is not a terminal (a log file, CI), where a redrawn
+//! bar would only fill the log with carriage returns, a plain line is printed at every tenth of
+//! the work. The app reads the frames done from an observer instead.
 
-use std::io::{IsTerminal, Write};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -12,23 +15,34 @@ use std::time::{Duration, Instant};
 pub struct Progress {
     total: u64,
     started: Instant,
-    last_draw: Option<Instant>,
     last_tenth: u64,
-    terminal: bool,
-    quiet: bool,
+    /// Where the report goes: a bar on a terminal, plain lines elsewhere, or nothing.
+    out: Out,
     observer: Option<Arc<AtomicU64>>,
+}
+
+enum Out {
+    Bar(ProgressBar),
+    Lines,
+    Quiet,
 }
 
 impl Progress {
     /// Progress over `total` frames; `quiet` prints nothing.
     pub fn new(total: u64, quiet: bool) -> Self {
+        let total = total.max(1);
+        let out = if quiet {
+            Out::Quiet
+        } else if std::io::stderr().is_terminal() {
+            Out::Bar(bar(total))
+        } else {
+            Out::Lines
+        };
         Self {
-            total: total.max(1),
+            total,
             started: Instant::now(),
-            last_draw: None,
             last_tenth: 0,
-            terminal: std::io::stderr().is_terminal(),
-            quiet,
+            out,
             observer: None,
         }
     }
@@ -48,17 +62,11 @@ impl Progress {
         let done = done.min(total);
         let width = 30usize;
         let filled = (done as usize * width) / total as usize;
-        let secs = elapsed.as_secs_f64();
-        let fps = if secs > 0.0 { done as f64 / secs } else { 0.0 };
-        let left = if fps > 0.0 {
-            format!("{:.0} s left", (total - done) as f64 / fps)
-        } else {
-            "time left unknown".into()
-        };
         format!(
-            "[{}{}] {done}/{total} frames, {fps:.1} fps, {left}",
+            "[{}{}] {done}/{total} frames, {}",
             "#".repeat(filled),
-            "-".repeat(width - filled)
+            "-".repeat(width - filled),
+            rate_and_time_left(done, total, elapsed)
         )
     }
 
@@ -67,38 +75,50 @@ impl Progress {
         if let Some(o) = &self.observer {
             o.store(done, Ordering::Release);
         }
-        if self.quiet {
-            return;
-        }
-        let now = Instant::now();
-        let line = Self::line(done, self.total, now - self.started);
-        if self.terminal {
-            if self
-                .last_draw
-                .is_some_and(|t| now - t < Duration::from_millis(100))
-                && done < self.total
-            {
-                return;
+        match &self.out {
+            Out::Bar(b) => b.set_position(done.min(self.total)),
+            Out::Lines => {
+                let tenth = done * 10 / self.total;
+                if tenth > self.last_tenth || done == self.total {
+                    self.last_tenth = tenth;
+                    eprintln!("{}", Self::line(done, self.total, self.started.elapsed()));
+                }
             }
-            self.last_draw = Some(now);
-            let mut err = std::io::stderr().lock();
-            let _ = write!(err, "\r{line}");
-            let _ = err.flush();
-        } else {
-            let tenth = done * 10 / self.total;
-            if tenth > self.last_tenth || done == self.total {
-                self.last_tenth = tenth;
-                eprintln!("{line}");
-            }
+            Out::Quiet => {}
         }
     }
 
-    /// Ends the line.
+    /// Ends the report (the bar stays on the terminal with its last state).
     pub fn finish(&mut self) {
-        if !self.quiet && self.terminal {
-            eprintln!();
+        if let Out::Bar(b) = &self.out {
+            b.abandon();
         }
     }
+}
+
+/// "12.5 fps, 8 s left" after `done` of `total` frames in `elapsed`.
+fn rate_and_time_left(done: u64, total: u64, elapsed: Duration) -> String {
+    let secs = elapsed.as_secs_f64();
+    let fps = if secs > 0.0 { done as f64 / secs } else { 0.0 };
+    let left = if fps > 0.0 {
+        format!("{:.0} s left", total.saturating_sub(done) as f64 / fps)
+    } else {
+        "time left unknown".into()
+    };
+    format!("{fps:.1} fps, {left}")
+}
+
+/// The terminal bar: the same text as [`Progress::line`].
+fn bar(total: u64) -> ProgressBar {
+    let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(10));
+    let rate = |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+        let total = state.len().unwrap_or(state.pos());
+        let _ = w.write_str(&rate_and_time_left(state.pos(), total, state.elapsed()));
+    };
+    if let Ok(style) = ProgressStyle::with_template("[{bar:30}] {pos}/{len} frames, {rate}") {
+        b.set_style(style.progress_chars("#-").with_key("rate", rate));
+    }
+    b
 }
 
 #[cfg(test)]
