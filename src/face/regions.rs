@@ -27,7 +27,7 @@
 //! assert_eq!(Region::CheekL.mirror(), Region::CheekR);
 //! ```
 
-use super::anatomy::Anatomy;
+use super::anatomy::{Anatomy, RegionParams};
 use super::geometry::smoothstep;
 use super::skin::Skin;
 use super::FaceError;
@@ -259,6 +259,15 @@ fn mask(n: usize, nodes: &[u32]) -> Vec<bool> {
     m
 }
 
+/// Distances along the skin from the lips' contact rows (each never crossing the other row):
+/// which side of the mouth a node is on.
+struct LipSides {
+    /// From the upper contact row.
+    up: Vec<f32>,
+    /// From the lower contact row.
+    lo: Vec<f32>,
+}
+
 impl Regions {
     /// Finds the regions of `skin`. `eye_radius_m` is the left and right eyeball radius.
     pub(crate) fn find(
@@ -269,95 +278,15 @@ impl Regions {
         eye_radius_m: [f32; 2],
     ) -> Result<Regions, FaceError> {
         let n = skin.node_count();
-        let p = &skin.rest_positions;
-        let nose = marks.node("nose_tip")?;
         let params = &anatomy.regions;
-
-        // The mouth.
-        let corner_l = marks.node("mouth_corner_l")?;
-        let corner_r = marks.node("mouth_corner_r")?;
-        if marks.node("upper_lip_mid")? == marks.node("lower_lip_mid")? {
-            return Err(FaceError::Geometry(
-                "upper_lip_mid and lower_lip_mid are one point of the skin: lips that touch need \
-                 a `_WELD` vertex attribute saying which vertices are one point (see \
-                 assets/README.md), or must be parted slightly"
-                    .into(),
-            ));
-        }
-        let mouth = outline(
-            skin,
-            corner_r,
-            marks.node("upper_lip_mid")?,
-            marks.node("lower_lip_mid")?,
-            corner_l,
-            nose,
-            "mouth (mouth_corner_l/_r, upper_lip_mid, lower_lip_mid)",
-        )?;
-        let upper_row = mouth.first.clone();
-        let lower_row = mouth.second.clone();
-
-        // The eyes.
-        let mut lids = Vec::new();
-        for (side, s) in [("l", 0usize), ("r", 1usize)] {
-            let o = outline(
-                skin,
-                marks.node(&format!("eye_corner_inner_{side}"))?,
-                marks.node(&format!("upper_lid_{side}"))?,
-                marks.node(&format!("lower_lid_{side}"))?,
-                marks.node(&format!("eye_corner_outer_{side}"))?,
-                nose,
-                &format!("eye (eye_corner_inner_{side}, upper_lid_{side}, lower_lid_{side}, eye_corner_outer_{side})"),
-            )?;
-            lids.push((o, s));
-        }
-
-        let mut labels: Vec<Option<Region>> = vec![None; n];
-        for &v in &mouth.inside {
-            labels[v as usize] = Some(Region::MouthInterior);
-        }
-        let mut blocked_socket = vec![false; n];
-        for (o, s) in &lids {
-            let r = if *s == 0 {
-                Region::EyeSocketL
-            } else {
-                Region::EyeSocketR
-            };
-            for &v in &o.inside {
-                labels[v as usize] = Some(r);
-                blocked_socket[v as usize] = true;
-            }
-        }
-
-        // Sides of the mouth: distances from each contact row, never crossing the other.
-        let corners = [corner_l, corner_r];
-        let mut not_upper = mask(n, &lower_row);
-        let mut not_lower = mask(n, &upper_row);
-        for c in corners {
-            not_upper[c as usize] = false;
-            not_lower[c as usize] = false;
-        }
-        let (d_up, _) = skin.graph.distances(&upper_row, &not_upper);
-        let (d_lo, _) = skin.graph.distances(&lower_row, &not_lower);
-
-        // Lips.
-        let lip_mid = marks.pos("upper_lip_mid")?;
-        let up_reach = params.upper_lip_reach * lip_mid.distance(marks.pos("subnasale")?);
-        let lo_reach = params.lower_lip_reach
-            * marks
-                .pos("lower_lip_mid")?
-                .distance(marks.pos("chin_lip_fold")?);
-        let half_width = 0.5 * (p[corner_l as usize].x - p[corner_r as usize].x).abs()
-            + params.lip_beyond_corner_mm * 1e-3 * scale;
-        for v in 0..n {
-            if labels[v].is_some() || p[v].x.abs() > half_width {
-                continue;
-            }
-            if d_up[v] < up_reach && d_up[v] <= d_lo[v] {
-                labels[v] = Some(Region::UpperLip);
-            } else if d_lo[v] < lo_reach && d_lo[v] < d_up[v] {
-                labels[v] = Some(Region::LowerLip);
-            }
-        }
+        let mouth = mouth_outline(skin, marks)?;
+        let lids = eye_outlines(skin, marks)?;
+        let (mut labels, blocked_socket) = label_openings(n, &mouth, &lids);
+        let corners = [marks.node("mouth_corner_l")?, marks.node("mouth_corner_r")?];
+        let upper_row = mouth.first;
+        let lower_row = mouth.second;
+        let sides = lip_sides(skin, &upper_row, &lower_row, corners);
+        label_lips(skin, marks, params, scale, &sides, &mut labels)?;
         for &v in &upper_row {
             labels[v as usize] = Some(Region::UpperLip);
         }
@@ -366,164 +295,20 @@ impl Regions {
                 labels[v as usize] = Some(Region::LowerLip);
             }
         }
-
-        // Eyelids.
         let mut eyelids = Vec::new();
         for (o, s) in &lids {
-            let side = if *s == 0 { "l" } else { "r" };
-            let centre = marks.pos(&format!("eye_center_{side}"))?;
-            let r = eye_radius_m[*s];
-            let (upper_region, lower_region) = if *s == 0 {
-                (Region::UpperLidL, Region::LowerLidL)
-            } else {
-                (Region::UpperLidR, Region::LowerLidR)
+            let lid = EyelidSearch {
+                skin,
+                params,
+                centre: marks.pos(&format!("eye_center_{}", if *s == 0 { "l" } else { "r" }))?,
+                radius_m: eye_radius_m[*s],
+                blocked_socket: &blocked_socket,
             };
-            let ends = [o.first[0], o.first[o.first.len() - 1]];
-            let mut not_upper = mask(n, &o.second);
-            let mut not_lower = mask(n, &o.first);
-            for e in ends {
-                not_upper[e as usize] = false;
-                not_lower[e as usize] = false;
-            }
-            for (v, b) in blocked_socket.iter().enumerate() {
-                if *b {
-                    not_upper[v] = true;
-                    not_lower[v] = true;
-                }
-            }
-            let (du, _) = skin.graph.distances(&o.first, &not_upper);
-            let (dl, _) = skin.graph.distances(&o.second, &not_lower);
-            let (ru, rl) = (params.upper_lid_reach * r, params.lower_lid_reach * r);
-            let mut upper = Vec::new();
-            let mut lower = Vec::new();
-            for v in 0..n {
-                let near = p[v].distance(centre) < params.lid_max_distance * r;
-                let free = labels[v].is_none() || labels[v] == Some(upper_region);
-                if !near || !free {
-                    continue;
-                }
-                if du[v] < ru && du[v] <= dl[v] {
-                    labels[v] = Some(upper_region);
-                    upper.push((v as u32, 1.0 - smoothstep(0.0, ru, du[v])));
-                } else if dl[v] < rl && dl[v] < du[v] {
-                    labels[v] = Some(lower_region);
-                    lower.push((v as u32, 1.0 - smoothstep(0.0, rl, dl[v])));
-                }
-            }
-            for &v in &o.first {
-                labels[v as usize] = Some(upper_region);
-            }
-            for &v in &o.second {
-                if !ends.contains(&v) {
-                    labels[v as usize] = Some(lower_region);
-                }
-            }
-            eyelids.push(Eyelid {
-                upper_margin: o.first.clone(),
-                lower_margin: o.second.clone(),
-                upper,
-                lower,
-                socket: o.inside.clone(),
-            });
+            eyelids.push(lid.find(o, *s, &mut labels));
         }
-
-        // Everything else: the nearest seed along the surface.
-        let mut seeds: Vec<u32> = Vec::new();
-        let mut seed_region: BTreeMap<u32, Region> = BTreeMap::new();
-        for (name, lms) in &params.seeds {
-            let region = Region::from_name(name).ok_or_else(|| {
-                FaceError::Geometry(format!("unknown region `{name}` in the seeds"))
-            })?;
-            for lm in lms {
-                let v = marks.node(lm)?;
-                seeds.push(v);
-                seed_region.insert(v, region);
-            }
-        }
-        for &v in &skin.boundary {
-            seeds.push(v);
-            seed_region.insert(v, Region::Neck);
-        }
-        let special: Vec<bool> = labels.iter().map(|l| l.is_some()).collect();
-        let (_, from) = skin.graph.distances(&seeds, &special);
-        let labels: Vec<Region> = labels
-            .into_iter()
-            .enumerate()
-            .map(|(v, l)| {
-                l.or_else(|| seed_region.get(&from[v]).copied())
-                    .unwrap_or(Region::Scalp)
-            })
-            .collect();
-
-        // The mandible's share of every node.
-        let mp = &anatomy.mandible;
-        let mm = |x: f32| x * 1e-3 * scale;
-        let menton = marks.pos("menton")?;
-        let gonion = [marks.pos("gonion_l")?, marks.pos("gonion_r")?];
-        let joint = [marks.pos("jaw_joint_l")?, marks.pos("jaw_joint_r")?];
-        let top = marks.pos("head_top")?;
-        let chin = marks.pos("chin")?;
-        let hinge = 0.5 * (joint[0] + joint[1]);
-        // Angle about the hinge, in the sagittal plane, from straight ahead (+Z) toward +Y.
-        let angle = |q: Vec3| (q.y - hinge.y).atan2(q.z - hinge.z);
-        let cut = 0.5 * (angle(p[corner_l as usize]) + angle(p[corner_r as usize]));
-        // The jaw line's plane, oriented so that the top of the head is on its positive side.
-        let mut jaw_n = (gonion[0] - menton)
-            .cross(gonion[1] - menton)
-            .normalize_or_zero();
-        if jaw_n.dot(top - menton) < 0.0 {
-            jaw_n = -jaw_n;
-        }
-        // Each ramus's plane (through the joint-gonion line, containing the sideways axis),
-        // oriented so that the chin is in front of it.
-        let ramus_n: Vec<Vec3> = (0..2)
-            .map(|s| {
-                let mut nrm = Vec3::X.cross(gonion[s] - joint[s]).normalize_or_zero();
-                if nrm.dot(chin - joint[s]) < 0.0 {
-                    nrm = -nrm;
-                }
-                nrm
-            })
-            .collect();
-        let mandible_weight: Vec<f32> = (0..n)
-            .map(|v| {
-                if matches!(
-                    labels[v],
-                    Region::EyeSocketL
-                        | Region::EyeSocketR
-                        | Region::UpperLidL
-                        | Region::UpperLidR
-                        | Region::LowerLidL
-                        | Region::LowerLidR
-                ) {
-                    return 0.0;
-                }
-                let q = p[v];
-                // Near the mouth the lips' sides decide, easing to one half at the corners.
-                let (du, dl) = (d_up[v], d_lo[v]);
-                let by_side = if dl < du {
-                    0.5 + 0.5 * smoothstep(0.0, mm(mp.corner_band_mm), du)
-                } else if du < dl {
-                    0.5 - 0.5 * smoothstep(0.0, mm(mp.corner_band_mm), dl)
-                } else {
-                    0.5
-                };
-                // Farther away, what lies below the plane through the hinge and the mouth
-                // corners turns with the mandible.
-                let r = Vec2::new(q.y - hinge.y, q.z - hinge.z).length();
-                let below = (cut - angle(q)) * r;
-                let by_angle = smoothstep(0.0, mm(mp.cheek_band_mm), below);
-                let near = 1.0 - smoothstep(mm(mp.mouth_near_mm), mm(mp.mouth_far_mm), du.min(dl));
-                let mut w = near * by_side + (1.0 - near) * by_angle;
-                let under = -(q - menton).dot(jaw_n);
-                w *= 1.0 - smoothstep(0.0, mm(mp.neck_band_mm), under);
-                let side = if q.x >= 0.0 { 0 } else { 1 };
-                let behind = -(q - joint[side]).dot(ramus_n[side]);
-                w *= 1.0 - smoothstep(0.0, mm(mp.back_band_mm), behind);
-                w
-            })
-            .collect();
-
+        let labels = label_by_seeds(skin, marks, params, labels)?;
+        let mandible_weight =
+            mandible_weights(skin, marks, anatomy, scale, &labels, &sides, corners)?;
         let [left, right]: [Eyelid; 2] = eyelids
             .try_into()
             .map_err(|_| FaceError::Geometry("expected two eyes".into()))?;
@@ -552,4 +337,337 @@ impl Regions {
             .get(node as usize)
             .is_some_and(|&w| w >= 0.5)
     }
+}
+/// The mouth's outline: the upper contact row (corner to corner through upper_lip_mid), the
+/// lower one, and the inside of the mouth they enclose.
+fn mouth_outline(skin: &Skin, marks: &Marks) -> Result<Outline, FaceError> {
+    let nose = marks.node("nose_tip")?;
+    let corner_l = marks.node("mouth_corner_l")?;
+    let corner_r = marks.node("mouth_corner_r")?;
+    if marks.node("upper_lip_mid")? == marks.node("lower_lip_mid")? {
+        return Err(FaceError::Geometry(
+            "upper_lip_mid and lower_lip_mid are one point of the skin: lips that touch need \
+             a `_WELD` vertex attribute saying which vertices are one point (see \
+             assets/README.md), or must be parted slightly"
+                .into(),
+        ));
+    }
+    outline(
+        skin,
+        corner_r,
+        marks.node("upper_lip_mid")?,
+        marks.node("lower_lip_mid")?,
+        corner_l,
+        nose,
+        "mouth (mouth_corner_l/_r, upper_lip_mid, lower_lip_mid)",
+    )
+}
+
+/// Each eye's outline (upper and lower lid margins, the socket inside), with its side (0 left,
+/// 1 right).
+fn eye_outlines(skin: &Skin, marks: &Marks) -> Result<Vec<(Outline, usize)>, FaceError> {
+    let nose = marks.node("nose_tip")?;
+    let mut lids = Vec::new();
+    for (side, s) in [("l", 0usize), ("r", 1usize)] {
+        let o = outline(
+            skin,
+            marks.node(&format!("eye_corner_inner_{side}"))?,
+            marks.node(&format!("upper_lid_{side}"))?,
+            marks.node(&format!("lower_lid_{side}"))?,
+            marks.node(&format!("eye_corner_outer_{side}"))?,
+            nose,
+            &format!("eye (eye_corner_inner_{side}, upper_lid_{side}, lower_lid_{side}, eye_corner_outer_{side})"),
+        )?;
+        lids.push((o, s));
+    }
+    Ok(lids)
+}
+
+/// The inside of the mouth and the eye sockets labelled; the sockets also returned as a mask.
+fn label_openings(
+    n: usize,
+    mouth: &Outline,
+    lids: &[(Outline, usize)],
+) -> (Vec<Option<Region>>, Vec<bool>) {
+    let mut labels: Vec<Option<Region>> = vec![None; n];
+    for &v in &mouth.inside {
+        labels[v as usize] = Some(Region::MouthInterior);
+    }
+    let mut blocked_socket = vec![false; n];
+    for (o, s) in lids {
+        let r = if *s == 0 {
+            Region::EyeSocketL
+        } else {
+            Region::EyeSocketR
+        };
+        for &v in &o.inside {
+            labels[v as usize] = Some(r);
+            blocked_socket[v as usize] = true;
+        }
+    }
+    (labels, blocked_socket)
+}
+
+/// Sides of the mouth: distances from each contact row, never crossing the other.
+fn lip_sides(skin: &Skin, upper_row: &[u32], lower_row: &[u32], corners: [u32; 2]) -> LipSides {
+    let n = skin.node_count();
+    let mut not_upper = mask(n, lower_row);
+    let mut not_lower = mask(n, upper_row);
+    for c in corners {
+        not_upper[c as usize] = false;
+        not_lower[c as usize] = false;
+    }
+    let (up, _) = skin.graph.distances(upper_row, &not_upper);
+    let (lo, _) = skin.graph.distances(lower_row, &not_lower);
+    LipSides { up, lo }
+}
+
+/// The lips: nodes within reach of a contact row (a share of the distance to the subnasale or
+/// the chin-lip fold), on its side, no wider than the mouth plus a margin.
+fn label_lips(
+    skin: &Skin,
+    marks: &Marks,
+    params: &RegionParams,
+    scale: f32,
+    sides: &LipSides,
+    labels: &mut [Option<Region>],
+) -> Result<(), FaceError> {
+    let p = &skin.rest_positions;
+    let (corner_l, corner_r) = (marks.node("mouth_corner_l")?, marks.node("mouth_corner_r")?);
+    let lip_mid = marks.pos("upper_lip_mid")?;
+    let up_reach = params.upper_lip_reach * lip_mid.distance(marks.pos("subnasale")?);
+    let lo_reach = params.lower_lip_reach
+        * marks
+            .pos("lower_lip_mid")?
+            .distance(marks.pos("chin_lip_fold")?);
+    let half_width = 0.5 * (p[corner_l as usize].x - p[corner_r as usize].x).abs()
+        + params.lip_beyond_corner_mm * 1e-3 * scale;
+    let (d_up, d_lo) = (&sides.up, &sides.lo);
+    for v in 0..skin.node_count() {
+        if labels[v].is_some() || p[v].x.abs() > half_width {
+            continue;
+        }
+        if d_up[v] < up_reach && d_up[v] <= d_lo[v] {
+            labels[v] = Some(Region::UpperLip);
+        } else if d_lo[v] < lo_reach && d_lo[v] < d_up[v] {
+            labels[v] = Some(Region::LowerLip);
+        }
+    }
+    Ok(())
+}
+
+/// What finding one eye's lids reads.
+struct EyelidSearch<'a> {
+    skin: &'a Skin,
+    params: &'a RegionParams,
+    /// The eyeball's centre and radius.
+    centre: Vec3,
+    radius_m: f32,
+    /// Both eye sockets, which no lid distance crosses.
+    blocked_socket: &'a [bool],
+}
+
+impl EyelidSearch<'_> {
+    /// One eye's lids: nodes near the eyeball within reach of a margin (a share of the eye's
+    /// radius), weighted by closeness to the margin; the margins themselves labelled last.
+    fn find(&self, o: &Outline, s: usize, labels: &mut [Option<Region>]) -> Eyelid {
+        let (skin, params) = (self.skin, self.params);
+        let n = skin.node_count();
+        let p = &skin.rest_positions;
+        let r = self.radius_m;
+        let (upper_region, lower_region) = if s == 0 {
+            (Region::UpperLidL, Region::LowerLidL)
+        } else {
+            (Region::UpperLidR, Region::LowerLidR)
+        };
+        let ends = [o.first[0], o.first[o.first.len() - 1]];
+        let mut not_upper = mask(n, &o.second);
+        let mut not_lower = mask(n, &o.first);
+        for e in ends {
+            not_upper[e as usize] = false;
+            not_lower[e as usize] = false;
+        }
+        for (v, b) in self.blocked_socket.iter().enumerate() {
+            if *b {
+                not_upper[v] = true;
+                not_lower[v] = true;
+            }
+        }
+        let (du, _) = skin.graph.distances(&o.first, &not_upper);
+        let (dl, _) = skin.graph.distances(&o.second, &not_lower);
+        let (ru, rl) = (params.upper_lid_reach * r, params.lower_lid_reach * r);
+        let mut upper = Vec::new();
+        let mut lower = Vec::new();
+        for v in 0..n {
+            let near = p[v].distance(self.centre) < params.lid_max_distance * r;
+            let free = labels[v].is_none() || labels[v] == Some(upper_region);
+            if !near || !free {
+                continue;
+            }
+            if du[v] < ru && du[v] <= dl[v] {
+                labels[v] = Some(upper_region);
+                upper.push((v as u32, 1.0 - smoothstep(0.0, ru, du[v])));
+            } else if dl[v] < rl && dl[v] < du[v] {
+                labels[v] = Some(lower_region);
+                lower.push((v as u32, 1.0 - smoothstep(0.0, rl, dl[v])));
+            }
+        }
+        for &v in &o.first {
+            labels[v as usize] = Some(upper_region);
+        }
+        for &v in &o.second {
+            if !ends.contains(&v) {
+                labels[v as usize] = Some(lower_region);
+            }
+        }
+        Eyelid {
+            upper_margin: o.first.clone(),
+            lower_margin: o.second.clone(),
+            upper,
+            lower,
+            socket: o.inside.clone(),
+        }
+    }
+}
+
+/// Everything not yet labelled: the region of the nearest seed along the surface (the
+/// anatomy's seed landmarks, and the neck at the skin's open boundary).
+fn label_by_seeds(
+    skin: &Skin,
+    marks: &Marks,
+    params: &RegionParams,
+    labels: Vec<Option<Region>>,
+) -> Result<Vec<Region>, FaceError> {
+    let mut seeds: Vec<u32> = Vec::new();
+    let mut seed_region: BTreeMap<u32, Region> = BTreeMap::new();
+    for (name, lms) in &params.seeds {
+        let region = Region::from_name(name)
+            .ok_or_else(|| FaceError::Geometry(format!("unknown region `{name}` in the seeds")))?;
+        for lm in lms {
+            let v = marks.node(lm)?;
+            seeds.push(v);
+            seed_region.insert(v, region);
+        }
+    }
+    for &v in &skin.boundary {
+        seeds.push(v);
+        seed_region.insert(v, Region::Neck);
+    }
+    let special: Vec<bool> = labels.iter().map(|l| l.is_some()).collect();
+    let (_, from) = skin.graph.distances(&seeds, &special);
+    Ok(labels
+        .into_iter()
+        .enumerate()
+        .map(|(v, l)| {
+            l.or_else(|| seed_region.get(&from[v]).copied())
+                .unwrap_or(Region::Scalp)
+        })
+        .collect())
+}
+
+/// The planes that bound what the mandible carries: the jaw line's (top of the head on its
+/// positive side) and each ramus's (through the joint-gonion line, the chin in front).
+struct MandibleFrame {
+    menton: Vec3,
+    joint: [Vec3; 2],
+    hinge: Vec3,
+    jaw_n: Vec3,
+    ramus_n: [Vec3; 2],
+    /// The angle about the hinge (sagittal plane, from +Z toward +Y) of the mouth corners.
+    cut: f32,
+}
+
+impl MandibleFrame {
+    fn new(marks: &Marks, skin: &Skin, corners: [u32; 2]) -> Result<Self, FaceError> {
+        let p = &skin.rest_positions;
+        let menton = marks.pos("menton")?;
+        let gonion = [marks.pos("gonion_l")?, marks.pos("gonion_r")?];
+        let joint = [marks.pos("jaw_joint_l")?, marks.pos("jaw_joint_r")?];
+        let top = marks.pos("head_top")?;
+        let chin = marks.pos("chin")?;
+        let hinge = 0.5 * (joint[0] + joint[1]);
+        let mut jaw_n = (gonion[0] - menton)
+            .cross(gonion[1] - menton)
+            .normalize_or_zero();
+        if jaw_n.dot(top - menton) < 0.0 {
+            jaw_n = -jaw_n;
+        }
+        let ramus = |s: usize| {
+            let mut nrm = Vec3::X.cross(gonion[s] - joint[s]).normalize_or_zero();
+            if nrm.dot(chin - joint[s]) < 0.0 {
+                nrm = -nrm;
+            }
+            nrm
+        };
+        let mut frame = MandibleFrame {
+            menton,
+            joint,
+            hinge,
+            jaw_n,
+            ramus_n: [ramus(0), ramus(1)],
+            cut: 0.0,
+        };
+        frame.cut =
+            0.5 * (frame.angle(p[corners[0] as usize]) + frame.angle(p[corners[1] as usize]));
+        Ok(frame)
+    }
+
+    /// Angle about the hinge, in the sagittal plane, from straight ahead (+Z) toward +Y.
+    fn angle(&self, q: Vec3) -> f32 {
+        (q.y - self.hinge.y).atan2(q.z - self.hinge.z)
+    }
+}
+
+/// The mandible's share of every node: near the mouth the lips' sides decide (easing to one
+/// half at the corners); farther away, what lies below the plane through the hinge and the
+/// mouth corners turns with the mandible; it fades below the jaw line and behind the rami;
+/// never in the lids and sockets.
+fn mandible_weights(
+    skin: &Skin,
+    marks: &Marks,
+    anatomy: &Anatomy,
+    scale: f32,
+    labels: &[Region],
+    sides: &LipSides,
+    corners: [u32; 2],
+) -> Result<Vec<f32>, FaceError> {
+    let p = &skin.rest_positions;
+    let mp = &anatomy.mandible;
+    let mm = |x: f32| x * 1e-3 * scale;
+    let f = MandibleFrame::new(marks, skin, corners)?;
+    Ok((0..skin.node_count())
+        .map(|v| {
+            if matches!(
+                labels[v],
+                Region::EyeSocketL
+                    | Region::EyeSocketR
+                    | Region::UpperLidL
+                    | Region::UpperLidR
+                    | Region::LowerLidL
+                    | Region::LowerLidR
+            ) {
+                return 0.0;
+            }
+            let q = p[v];
+            let (du, dl) = (sides.up[v], sides.lo[v]);
+            let by_side = if dl < du {
+                0.5 + 0.5 * smoothstep(0.0, mm(mp.corner_band_mm), du)
+            } else if du < dl {
+                0.5 - 0.5 * smoothstep(0.0, mm(mp.corner_band_mm), dl)
+            } else {
+                0.5
+            };
+            let r = Vec2::new(q.y - f.hinge.y, q.z - f.hinge.z).length();
+            let below = (f.cut - f.angle(q)) * r;
+            let by_angle = smoothstep(0.0, mm(mp.cheek_band_mm), below);
+            let near = 1.0 - smoothstep(mm(mp.mouth_near_mm), mm(mp.mouth_far_mm), du.min(dl));
+            let mut w = near * by_side + (1.0 - near) * by_angle;
+            let under = -(q - f.menton).dot(f.jaw_n);
+            w *= 1.0 - smoothstep(0.0, mm(mp.neck_band_mm), under);
+            let side = if q.x >= 0.0 { 0 } else { 1 };
+            let behind = -(q - f.joint[side]).dot(f.ramus_n[side]);
+            w *= 1.0 - smoothstep(0.0, mm(mp.back_band_mm), behind);
+            w
+        })
+        .collect())
 }
