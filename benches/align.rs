@@ -25,7 +25,7 @@ fn a_minute() -> (Pcm, String) {
         .iter()
         .map(|(file, _)| {
             let pcm = read_audio(&dir.join(file)).expect("clip").mono();
-            resample(&pcm.samples, pcm.sample_rate, 16_000)
+            resample(&pcm.samples, pcm.sample_rate, 16_000).expect("resamples")
         })
         .collect();
     let mut samples = Vec::new();

@@ -94,6 +94,9 @@ pub enum AlignError {
     /// The voice failed.
     #[error(transparent)]
     Synth(#[from] crate::speech::synth::SynthError),
+    /// The recording could not be brought to the analysis rate.
+    #[error(transparent)]
+    Audio(#[from] crate::audio::AudioError),
     /// No warping path fits (should not happen after the duration check).
     #[error("the recording could not be aligned with its transcript")]
     NoPath,
@@ -298,7 +301,7 @@ impl Aligner {
         for d in &docs {
             notes.extend(d.warnings.iter().cloned());
         }
-        let rec16 = to_analysis_rate(recording);
+        let rec16 = to_analysis_rate(recording)?;
         let c = &self.config;
         let first = self.synthesize(docs)?;
         let (synth_start, synth_end) = first
@@ -369,7 +372,7 @@ impl Aligner {
         if layout.speech_span_ms().is_none() {
             return Err(AlignError::NothingToSay);
         }
-        let at_rate = resample(&samples, rate, RATE);
+        let at_rate = resample(&samples, rate, RATE)?;
         let c = &self.config;
         let mut features = features::extract(&at_rate, c.hop_ms, 1.0, c.silence_db);
         let expected = expected_voicing(&layout, features.len(), c.hop_ms);
@@ -616,8 +619,8 @@ fn check_recording(recording: &Pcm) -> Result<(), AlignError> {
     Ok(())
 }
 
-fn to_analysis_rate(recording: &Pcm) -> Vec<f32> {
-    resample(&recording.samples, recording.sample_rate, RATE)
+fn to_analysis_rate(recording: &Pcm) -> Result<Vec<f32>, AlignError> {
+    Ok(resample(&recording.samples, recording.sample_rate, RATE)?)
 }
 
 /// Which frames of the recording are silent.
