@@ -55,19 +55,24 @@ pub struct F0Track {
 }
 
 impl F0Track {
-    /// Tracks the pitch of a mono recording.
-    pub fn new(recording: &Pcm) -> F0Track {
+    /// Tracks the pitch of a mono recording (brought to 16 kHz first: pitch needs no more,
+    /// and the tracker's work grows with the square of the rate). Fails only for a recording
+    /// whose rate cannot be resampled (zero).
+    pub fn new(recording: &Pcm) -> Result<F0Track, crate::audio::AudioError> {
         let config = PitchConfig {
             hop_ms: 10.0,
             min_hz: 60.0,
             max_hz: 450.0,
             ..PitchConfig::default()
         };
-        let frames = track_pitch(&recording.samples, recording.sample_rate, &config);
-        F0Track {
+        let rate = super::features::RATE;
+        let samples =
+            crate::audio::resample::resample(&recording.samples, recording.sample_rate, rate)?;
+        let frames = track_pitch(&samples, rate, &config);
+        Ok(F0Track {
             frames,
             hop_s: 0.010,
-        }
+        })
     }
 
     /// Frames with centres in `[a_s, b_s)`.

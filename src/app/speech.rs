@@ -40,6 +40,7 @@ use crate::speech::frontend::sentence_documents;
 use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
 use crate::speech::voice::VoiceProsody;
+use crate::speech::SpeechBudget;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::SyncSender;
 use std::sync::{Arc, Mutex};
@@ -50,6 +51,9 @@ pub const AHEAD_S: f64 = 0.4;
 
 /// Seconds of audio the queue to the device holds.
 const QUEUE_S: usize = 4;
+
+/// The note when the sound device goes away mid-utterance.
+pub const DEVICE_LOST_NOTE: &str = "the sound device went away: the face goes on speaking silently";
 
 /// Opens the audio output for one utterance: (sample rate, queue capacity in samples) → the
 /// output and the writer that feeds it.
@@ -252,6 +256,7 @@ impl Worker {
     }
 
     fn note(&self, note: String) {
+        let note = crate::limits::tidy_message(&note);
         if let Ok(mut s) = self.shared.lock() {
             if !s.notes.contains(&note) {
                 s.notes.push(note);
@@ -293,6 +298,7 @@ impl Worker {
         if text.trim().is_empty() {
             return Err("there is nothing to say: type some text first".into());
         }
+        crate::limits::check_text_size(text, "the text").map_err(|e| e.to_string())?;
         if let Some(path) = &self.request.recording {
             return self.speak_recording(path, text);
         }
@@ -317,12 +323,16 @@ impl Worker {
         let mut consumed = 0usize;
         let mut start_samples = 0usize;
         let mut tail_ms = 0.0f64;
+        let mut budget = SpeechBudget::default();
         loop {
             if self.cancelled() {
                 return Ok(());
             }
             // Before the next sentence: wait until the queue runs low, so it takes the
             // emotion in force when it is about to be heard.
+            if let Some((o, _)) = &output {
+                self.check_device(o);
+            }
             if let Some((_, w)) = &output {
                 let low = (AHEAD_S * f64::from(rate)) as usize;
                 while w.pending() > low && !self.cancelled() {
@@ -345,9 +355,9 @@ impl Worker {
             for w in &doc.warnings {
                 self.note(w.clone());
             }
-            let pcm = voice
-                .synthesize(&doc.segments())
-                .map_err(|e| e.to_string())?;
+            let segments = doc.segments();
+            budget.admit(&segments).map_err(|e| e.to_string())?;
+            let pcm = voice.synthesize(&segments).map_err(|e| e.to_string())?;
             let utterance = Utterance::new(std::slice::from_ref(&doc), rate);
             if utterance.segments.is_empty() {
                 continue;
@@ -407,10 +417,19 @@ impl Worker {
         // Dropping the writer ends the stream; wait for it to play out (or a stop).
         drop(w);
         while !o.is_done() && !self.cancelled() {
+            self.check_device(&o);
             std::thread::sleep(Duration::from_millis(10));
         }
         drop(o);
         Ok(())
+    }
+
+    /// Says so once when the sound device went away: the face goes on, silently, on the
+    /// wall clock (the output plays the rest of the stream without it).
+    fn check_device(&self, o: &Output) {
+        if o.device_lost() {
+            self.note(DEVICE_LOST_NOTE.into());
+        }
     }
 
     /// Plays a voice recording with the face: aligned with its transcript `text`, the
@@ -431,7 +450,9 @@ impl Worker {
         if self.cancelled() {
             return Ok(());
         }
-        prosody::apply(&mut alignment, &F0Track::new(&mono));
+        let f0 =
+            F0Track::new(&mono).map_err(|e| format!("cannot track the recording's pitch: {e}"))?;
+        prosody::apply(&mut alignment, &f0);
         let mood = self.mood();
         alignment.show_emotion(mood.point);
         let rate = mono.sample_rate;

@@ -41,9 +41,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         let text = serde_json::to_string(&a.json(&args.voice))
             .context("cannot write the alignment as JSON")?;
-        println!("{text}");
+        outln!("{text}");
     } else {
-        print_table(a);
+        print_table(a)?;
     }
     if let Some(out) = &args.textgrid {
         eprintln!("wrote {}", out.display());
@@ -51,8 +51,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn print_table(a: &Alignment) {
-    println!(
+fn print_table(a: &Alignment) -> anyhow::Result<()> {
+    outln!(
         "{} words, {} phones in {:.3} s (vocal-tract warp {:.2})",
         a.words.len(),
         a.phones.iter().filter(|p| p.word.is_some()).count(),
@@ -66,7 +66,7 @@ fn print_table(a: &Alignment) {
             .filter(|p| p.word == Some(k))
             .map(|p| format!("{} {:.3}", p.phone, p.start_s))
             .collect();
-        println!(
+        outln!(
             "{:>8.3} {:>8.3}  {:<16} {}",
             w.start_s,
             w.end_s,
@@ -74,6 +74,7 @@ fn print_table(a: &Alignment) {
             phones.join(", ")
         );
     }
+    Ok(())
 }
 
 /// The output's folder must exist and be writable before any work starts.

@@ -60,7 +60,7 @@ pub fn speak_recording(audio: &Path, transcript: &str, voice: &str) -> anyhow::R
     for n in &alignment.notes {
         eprintln!("note: {n}");
     }
-    let prosody = prosody::apply(&mut alignment, &F0Track::new(&mono));
+    let prosody = prosody::apply(&mut alignment, &F0Track::new(&mono)?);
     Ok(Spoken {
         recording,
         alignment,

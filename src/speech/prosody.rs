@@ -207,8 +207,10 @@ fn token_slots(tokens: &[Tok]) -> Vec<Slot> {
                 if *breakindex == 0 {
                     suppress = true;
                     // Remove a boundary just placed by punctuation.
-                    if let Some(i) = slots.iter().rposition(|s| matches!(s, Slot::Boundary(_))) {
-                        if slots[i + 1..].iter().all(|s| matches!(s, Slot::Punct(_))) {
+                    // (The last slot that is not punctuation, found from the end: the
+                    // search never walks back past a word.)
+                    if let Some(i) = slots.iter().rposition(|s| !matches!(s, Slot::Punct(_))) {
+                        if matches!(slots[i], Slot::Boundary(_)) {
                             slots.remove(i);
                         }
                     }
@@ -262,12 +264,15 @@ fn is_clause_word(t: &str, lower: &str) -> bool {
         )
 }
 
-/// Words from `from` up to the next boundary of index 3 or more.
+/// Words from `from` up to the next boundary of index 3 or more, counted up to 2: all the
+/// rules ask is whether 1, 2 or 3 words are left (with the word at hand), so each word looks
+/// only a little ahead and a long sentence costs linear time.
 fn words_left_from(slots: &[Slot], from: usize) -> usize {
     slots[from..]
         .iter()
         .take_while(|s| !matches!(s, Slot::Boundary(b) if b.bi >= 3))
         .filter(|s| matches!(s, Slot::Word(_)))
+        .take(2)
         .count()
 }
 
@@ -421,7 +426,7 @@ fn ensure_phrase_accents(
     tagged: &Tagged,
     en: &English,
 ) {
-    for (_, idxs) in phrases {
+    for (ph, idxs) in phrases {
         if idxs.iter().any(|&i| accented[i]) || idxs.is_empty() {
             continue;
         }
@@ -433,7 +438,7 @@ fn ensure_phrase_accents(
             .find(|&i| allowed(i))
             .or_else(|| idxs.last().copied());
         if let Some(b) = best {
-            if !matches!(word_emphasis(phrases, b), Some(false)) {
+            if !matches!(word_emphasis(ph, idxs, b), Some(false)) {
                 accented[b] = true;
             }
         }
@@ -533,13 +538,11 @@ fn tags_allow(lower: &str, t: &str, en: &English) -> bool {
     is_content(t) && !is_function(en, lower)
 }
 
-fn word_emphasis(phrases: &[PhraseWords], index: usize) -> Option<bool> {
-    for (p, idxs) in phrases {
-        if let Some(k) = idxs.iter().position(|&i| i == index) {
-            return p.words().nth(k).and_then(|w| w.emphasis);
-        }
-    }
-    None
+/// The emphasis of the sentence's word `index`, which is in phrase `p` (its words' indices
+/// `idxs`): looked up in that phrase alone, so the check costs one phrase, not the sentence.
+fn word_emphasis(p: &Phrase, idxs: &[usize], index: usize) -> Option<bool> {
+    let k = idxs.iter().position(|&i| i == index)?;
+    p.words().nth(k).and_then(|w| w.emphasis)
 }
 
 #[cfg(test)]
