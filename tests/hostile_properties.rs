@@ -45,7 +45,14 @@ fn check_document(doc: &Document) -> Result<(), TestCaseError> {
             prop_assert!(t.hz.is_finite() && t.percent.is_finite(), "{t:?}");
         }
     }
-    let xml = maryxml::write(doc).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    // A document nested near the limit (deep SSML prosody) may be too deep as MaryXML, whose
+    // phrase, word, syllable and phone levels come below it: refused by name, or written so
+    // that it reads back.
+    let xml = match maryxml::write(doc) {
+        Ok(xml) => xml,
+        Err(e) if e.to_string().contains("nested more than 256 deep") => return Ok(()),
+        Err(e) => return Err(TestCaseError::fail(e.to_string())),
+    };
     let back = maryxml::read(&xml).map_err(|e| TestCaseError::fail(format!("{e}\n{xml}")))?;
     prop_assert_eq!(back.segments().len(), segments.len());
     // The budget admits the speech or names its limit; it never panics.

@@ -75,8 +75,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let look = match &args.look {
         Some(path) => {
-            let text = talking_head::limits::read_text_file(path)
-                .with_context(|| format!("the look file {}", path.display()))?;
+            let text = talking_head::limits::read_text_file(path).context("the look file")?;
             Look::from_toml(&text, &path.display().to_string())?
         }
         None => Look::builtin()?,

@@ -150,7 +150,7 @@ pub struct ProsodyAttrs {
 
 /// A number with at most two decimals, no trailing zeros (`6`, `5.4`, `-0.25`).
 pub fn fmt_num(x: f64) -> String {
-    let r = (x * 100.0).round() / 100.0;
+    let r = round2(x);
     let r = if r == 0.0 { 0.0 } else { r };
     let s = format!("{r:.2}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
@@ -214,9 +214,14 @@ fn parse_dynamics(name: &str, s: &str) -> Result<DynamicsValue, String> {
     ))
 }
 
-/// `x` rounded to two decimals, as MaryXML writes numbers.
+/// `x` rounded to two decimals, as MaryXML writes numbers. Numbers too large to have
+/// decimals (beyond 2^52 / 100) are themselves, so that no finite number overflows here.
 pub fn round2(x: f64) -> f64 {
-    (x * 100.0).round() / 100.0
+    if x.abs() < 4.5e13 {
+        (x * 100.0).round() / 100.0
+    } else {
+        x
+    }
 }
 
 impl ProsodyAttrs {
