@@ -45,7 +45,37 @@ pub enum SentenceKind {
     Continuation,
 }
 
+/// Words that make a question a wh-question, which falls in English.
+const WH_WORDS: &[&str] = &[
+    "what", "where", "when", "why", "who", "whom", "whose", "which", "how",
+];
+
 impl SentenceKind {
+    /// The kind of a sentence from its last punctuation that counts (closing quotes and
+    /// brackets do not: see [`SentenceKind::looks_past`]; `Some("")` or `None` when a word
+    /// ends it) and its first word: `?` a question (a wh-question after a wh-word), `!` an
+    /// exclamation, `, ; : — ...` a continuation, anything else a statement.
+    pub fn from_ending(last_punct: Option<&str>, first_word: Option<&str>) -> SentenceKind {
+        match last_punct {
+            Some("?") => {
+                if first_word.is_some_and(|f| WH_WORDS.iter().any(|w| f.eq_ignore_ascii_case(w))) {
+                    SentenceKind::WhQuestion
+                } else {
+                    SentenceKind::Question
+                }
+            }
+            Some("!") => SentenceKind::Exclamation,
+            Some("," | ";" | ":" | "—" | "...") => SentenceKind::Continuation,
+            _ => SentenceKind::Statement,
+        }
+    }
+
+    /// Punctuation that closes a quotation or bracket, which the kind looks past
+    /// (`"Really?"` is a question).
+    pub fn looks_past(punct: &str) -> bool {
+        matches!(punct, "\"" | "'" | ")" | "]")
+    }
+
     /// Whether this is a question of either kind.
     pub fn is_question(self) -> bool {
         matches!(self, SentenceKind::Question | SentenceKind::WhQuestion)

@@ -939,32 +939,14 @@ fn sentence_kind(s: &Sentence) -> SentenceKind {
     for p in &s.phrases {
         for i in &p.items {
             match i {
-                Item::Punct(pu) if !matches!(pu.text.as_str(), "\"" | "'" | ")" | "]") => {
-                    last = Some(pu.text.as_str())
-                }
+                Item::Punct(pu) if !SentenceKind::looks_past(&pu.text) => last = Some(&pu.text),
                 Item::Word(_) => last = Some(""),
                 _ => {}
             }
         }
     }
-    let first = s.words().next().map(|w| w.text.to_ascii_lowercase());
-    match last {
-        Some("?") => {
-            if first.is_some_and(|f| {
-                [
-                    "what", "where", "when", "why", "who", "whom", "whose", "which", "how",
-                ]
-                .contains(&f.as_str())
-            }) {
-                SentenceKind::WhQuestion
-            } else {
-                SentenceKind::Question
-            }
-        }
-        Some("!") => SentenceKind::Exclamation,
-        Some("," | ";" | ":" | "—" | "...") => SentenceKind::Continuation,
-        _ => SentenceKind::Statement,
-    }
+    let first = s.words().next().map(|w| w.text.as_str());
+    SentenceKind::from_ending(last, first)
 }
 
 #[cfg(test)]
