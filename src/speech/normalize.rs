@@ -137,10 +137,6 @@ enum Raw {
     ParagraphEnd,
 }
 
-const WH_WORDS: &[&str] = &[
-    "what", "where", "when", "why", "who", "whom", "whose", "which", "how",
-];
-
 struct Dropped {
     chars: Vec<char>,
     total: usize,
@@ -438,6 +434,50 @@ fn starts_sentence(r: Option<&Raw>) -> bool {
     }
 }
 
+/// A text token being read, with the one after it (several readings look one token ahead).
+struct Ahead<'t> {
+    s: &'t str,
+    lower: String,
+    next: Option<&'t Raw>,
+    /// The next token's core in lower case.
+    next_lower: Option<String>,
+    next_is_number: bool,
+    next_capital: bool,
+}
+
+impl<'t> Ahead<'t> {
+    fn new(s: &'t str, next: Option<&'t Raw>) -> Ahead<'t> {
+        let next_starts = |p: fn(&char) -> bool| matches!(next, Some(Raw::Text { s, .. }) if s.chars().next().is_some_and(|c| p(&c)));
+        Ahead {
+            s,
+            lower: s.to_ascii_lowercase(),
+            next,
+            next_lower: core_lower(next),
+            next_is_number: next_starts(char::is_ascii_digit),
+            next_capital: next_starts(char::is_ascii_uppercase),
+        }
+    }
+
+    /// The next token when it is am or pm (with or without the inner period).
+    fn next_am_pm(&self) -> Option<&str> {
+        self.next_lower
+            .as_deref()
+            .filter(|nl| matches!(*nl, "am" | "pm" | "a.m" | "p.m"))
+    }
+
+    /// This token and the next, as the written form of a reading that took both.
+    fn with_next(&self) -> String {
+        match self.next {
+            Some(Raw::Text { s: ns, .. }) => format!("{} {ns}", self.s),
+            _ => self.s.to_string(),
+        }
+    }
+}
+
+/// One way of reading a text token: how many raw tokens it took, or `None` when the token
+/// is not of its kind (nothing emitted then).
+type Reading<'a> = fn(&mut Normalizer<'a>, &Ahead<'_>, &Arc<Context>) -> Option<usize>;
+
 impl<'a> Normalizer<'a> {
     fn end_sentence(&mut self, paragraph_end: bool) {
         let tokens = std::mem::take(&mut self.cur);
@@ -559,7 +599,7 @@ impl<'a> Normalizer<'a> {
                     ctx,
                 } => self.phoneme(s, alphabet, ph, ctx),
                 Raw::Text { s, ctx } => {
-                    let consumed = self.text(s, ctx, next, raws.get(i + 2));
+                    let consumed = self.text(s, ctx, next);
                     i += consumed;
                     continue;
                 }
@@ -840,225 +880,289 @@ impl<'a> Normalizer<'a> {
     }
 
     /// Classifies a text token; returns how many raw tokens it consumed (1, or 2 when it
-    /// took the next token as a unit, scale word or am/pm).
-    fn text(
-        &mut self,
-        s: &str,
-        ctx: &Arc<Context>,
-        next: Option<&Raw>,
-        after: Option<&Raw>,
-    ) -> usize {
+    /// took the next token as a unit, scale word, era, month or am/pm). The readings are tried
+    /// in a fixed order, the first that fits wins; an ordinary word is the last resort.
+    fn text(&mut self, s: &str, ctx: &Arc<Context>, next: Option<&Raw>) -> usize {
         if s.len() > 15 && is_all_digits(s) {
             self.long_digits(s, ctx);
             return 1;
         }
-        let en = self.en;
-        let n = self.nums;
-        let lower = s.to_ascii_lowercase();
-        let next_lower = core_lower(next);
-        let next_is_number = matches!(next, Some(Raw::Text { s, .. }) if s.chars().next().is_some_and(|c| c.is_ascii_digit()));
-        let next_capital = matches!(next, Some(Raw::Text { s, .. }) if s.chars().next().is_some_and(|c| c.is_ascii_uppercase()));
-
-        // Dotted tokens: abbreviations, initials, or a word with a sentence-final period.
+        let t = Ahead::new(s, next);
         if s.ends_with('.') {
-            if let Some(ab) = en.abbreviations.get(&lower) {
-                let reading = match ab {
-                    Abbreviation::Plain(r) => r.clone(),
-                    Abbreviation::Context {
-                        before_name,
-                        before_number,
-                        otherwise,
-                    } => {
-                        if next_is_number && before_number.is_some() {
-                            before_number.clone().unwrap_or_default()
-                        } else if next_capital && before_name.is_some() {
-                            before_name.clone().unwrap_or_default()
-                        } else {
-                            otherwise.clone()
-                        }
-                    }
-                };
-                let title = matches!(
-                    ab,
-                    Abbreviation::Context {
-                        before_name: Some(_),
-                        ..
-                    }
-                ) || en.titles.contains(&lower);
-                self.emit(words(&reading, None), Some(s), ctx, None);
-                self.check_month(&lower);
-                // An abbreviation that is not a title also ends a sentence before a capital.
-                if !title && (next.is_none() || (next_capital && !en.never_final.contains(&lower)))
-                {
-                    self.punct(".");
-                    self.end_sentence(false);
-                }
-                return 1;
-            }
-            let core = s.strip_suffix('.').unwrap_or(s);
-            // Month and weekday abbreviations (Jan., Mon.).
-            let core_lower = core.to_ascii_lowercase();
-            if let Some(&m) = en.dates.month_abbreviations.get(&core_lower) {
-                self.emit(
-                    vec![w(&en.dates.months[m as usize - 1])],
-                    Some(s),
-                    ctx,
-                    None,
-                );
-                self.after_month = true;
-                return 1;
-            }
-            if let Some(day) = en.dates.weekday_abbreviations.get(&core_lower) {
-                self.emit(vec![w(day)], Some(s), ctx, None);
-                return 1;
-            }
-            // Initials: U.S, e.g (letters separated by dots) are spelled.
-            if core.contains('.')
-                && core
-                    .split('.')
-                    .all(|p| p.len() == 1 && p.chars().all(|c| c.is_ascii_alphabetic()))
-            {
-                self.emit(spelled(core), Some(s), ctx, None);
-                if next.is_none() || next_capital {
-                    self.punct(".");
-                    self.end_sentence(false);
-                }
-                return 1;
-            }
-            // Otherwise the period is punctuation after the token.
-            let consumed = self.text(core, ctx, None, None);
-            let _ = consumed;
-            self.punct(".");
-            if starts_sentence(next) {
-                self.end_sentence(false);
-            }
-            return 1;
+            return self.dotted(&t, ctx);
         }
+        let readings: [Reading<'a>; 11] = [
+            Self::currency,
+            Self::percentage,
+            Self::ordinal,
+            Self::decade,
+            Self::clock_time,
+            Self::date,
+            Self::fraction,
+            Self::digit_groups,
+            Self::number,
+            Self::hour_with_am_pm,
+            Self::address,
+        ];
+        for reading in readings {
+            if let Some(used) = reading(self, &t, ctx) {
+                return used;
+            }
+        }
+        if let Some(used) = self.symbol(&t, ctx) {
+            return used;
+        }
+        self.ordinary_word(&t, ctx)
+    }
 
-        // Currency, with an optional scale word after it ($2.5 million).
-        if let Some(exps) = self.currency_core(s) {
-            let scale = next_lower
-                .as_deref()
-                .filter(|nl| en.numbers.scales.iter().any(|sc| sc == nl));
-            if let Some(sc) = scale {
-                let sym_len = en
-                    .currency
-                    .keys()
-                    .filter(|k| s.starts_with(k.as_str()))
-                    .map(|k| k.len())
-                    .max()
-                    .unwrap_or(0);
-                let amount = &s[sym_len..];
-                if let Some(num) = n.decimal(amount) {
-                    let c = &en.currency[&s[..sym_len]];
-                    let text = format!("{num} {sc} {}", c.units);
-                    self.emit(
-                        words(&text, Some("CD")),
-                        Some(&format!("{s} {sc}")),
-                        ctx,
-                        None,
-                    );
-                    return 2;
-                }
-            }
-            self.emit(exps, Some(s), ctx, None);
+    /// Dotted tokens: abbreviations, month and weekday abbreviations, initials, or a word
+    /// with a sentence-final period.
+    fn dotted(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> usize {
+        if self.abbreviation(t, ctx) {
             return 1;
         }
-        // Percentages.
-        if let Some(num) = s.strip_suffix('%') {
-            if let Some(x) = n.decimal(num) {
+        let core = t.s.strip_suffix('.').unwrap_or(t.s);
+        if self.calendar_abbreviation(core, t.s, ctx) || self.initials(core, t, ctx) {
+            return 1;
+        }
+        // Otherwise the period is punctuation after the token.
+        self.text(core, ctx, None);
+        self.punct(".");
+        if starts_sentence(t.next) {
+            self.end_sentence(false);
+        }
+        1
+    }
+
+    /// An abbreviation of the lexicon (Dr., St., etc.), read by what follows it; one that is
+    /// not a title also ends a sentence before a capital.
+    fn abbreviation(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> bool {
+        let en = self.en;
+        let Some(ab) = en.abbreviations.get(&t.lower) else {
+            return false;
+        };
+        let reading = match ab {
+            Abbreviation::Plain(r) => r.clone(),
+            Abbreviation::Context {
+                before_name,
+                before_number,
+                otherwise,
+            } => {
+                if t.next_is_number && before_number.is_some() {
+                    before_number.clone().unwrap_or_default()
+                } else if t.next_capital && before_name.is_some() {
+                    before_name.clone().unwrap_or_default()
+                } else {
+                    otherwise.clone()
+                }
+            }
+        };
+        let title = matches!(
+            ab,
+            Abbreviation::Context {
+                before_name: Some(_),
+                ..
+            }
+        ) || en.titles.contains(&t.lower);
+        self.emit(words(&reading, None), Some(t.s), ctx, None);
+        self.check_month(&t.lower);
+        if !title && (t.next.is_none() || (t.next_capital && !en.never_final.contains(&t.lower))) {
+            self.punct(".");
+            self.end_sentence(false);
+        }
+        true
+    }
+
+    /// Month and weekday abbreviations (Jan., Mon.).
+    fn calendar_abbreviation(&mut self, core: &str, s: &str, ctx: &Arc<Context>) -> bool {
+        let en = self.en;
+        let core_lower = core.to_ascii_lowercase();
+        if let Some(&m) = en.dates.month_abbreviations.get(&core_lower) {
+            self.emit(
+                vec![w(&en.dates.months[m as usize - 1])],
+                Some(s),
+                ctx,
+                None,
+            );
+            self.after_month = true;
+            return true;
+        }
+        if let Some(day) = en.dates.weekday_abbreviations.get(&core_lower) {
+            self.emit(vec![w(day)], Some(s), ctx, None);
+            return true;
+        }
+        false
+    }
+
+    /// Initials: U.S, e.g (single letters separated by dots) are spelled.
+    fn initials(&mut self, core: &str, t: &Ahead<'_>, ctx: &Arc<Context>) -> bool {
+        let letters = core.contains('.')
+            && core
+                .split('.')
+                .all(|p| p.len() == 1 && p.chars().all(|c| c.is_ascii_alphabetic()));
+        if !letters {
+            return false;
+        }
+        self.emit(spelled(core), Some(t.s), ctx, None);
+        if t.next.is_none() || t.next_capital {
+            self.punct(".");
+            self.end_sentence(false);
+        }
+        true
+    }
+
+    /// Currency, with an optional scale word after it ($2.5 million).
+    fn currency(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let en = self.en;
+        let s = t.s;
+        let exps = self.currency_core(s)?;
+        let scale = t
+            .next_lower
+            .as_deref()
+            .filter(|nl| en.numbers.scales.iter().any(|sc| sc == nl));
+        if let Some(sc) = scale {
+            let sym_len = en
+                .currency
+                .keys()
+                .filter(|k| s.starts_with(k.as_str()))
+                .map(|k| k.len())
+                .max()
+                .unwrap_or(0);
+            if let Some(num) = self.nums.decimal(&s[sym_len..]) {
+                let c = &en.currency[&s[..sym_len]];
+                let text = format!("{num} {sc} {}", c.units);
                 self.emit(
-                    words(&format!("{x} {}", en.units["%"][1]), Some("CD")),
-                    Some(s),
+                    words(&text, Some("CD")),
+                    Some(&format!("{s} {sc}")),
                     ctx,
                     None,
                 );
-                return 1;
+                return Some(2);
             }
         }
-        // Ordinals: 1st 2nd 3rd 21st.
-        for suf in ["st", "nd", "rd", "th"] {
-            if let Some(num) = lower.strip_suffix(suf) {
-                if is_all_digits(num) && num.len() <= 15 {
-                    if let Ok(v) = num.parse::<u64>() {
-                        self.emit(words(&n.ordinal(v), Some("CD")), Some(s), ctx, None);
-                        return 1;
-                    }
-                }
+        self.emit(exps, Some(s), ctx, None);
+        Some(1)
+    }
+
+    /// Percentages: 12%, 2.5%.
+    fn percentage(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let x = self.nums.decimal(t.s.strip_suffix('%')?)?;
+        let text = format!("{x} {}", self.en.units["%"][1]);
+        self.emit(words(&text, Some("CD")), Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// Ordinals: 1st 2nd 3rd 21st.
+    fn ordinal(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let v = ["st", "nd", "rd", "th"].iter().find_map(|suf| {
+            let num = t.lower.strip_suffix(suf)?;
+            if is_all_digits(num) && num.len() <= 15 {
+                num.parse::<u64>().ok()
+            } else {
+                None
             }
+        })?;
+        self.emit(
+            words(&self.nums.ordinal(v), Some("CD")),
+            Some(t.s),
+            ctx,
+            None,
+        );
+        Some(1)
+    }
+
+    /// Decades: 1990s, '90s.
+    fn decade(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let num = t.lower.strip_suffix('s')?.trim_start_matches('\'');
+        if !(is_all_digits(num) && (num.len() == 4 || num.len() == 2) && num.ends_with('0')) {
+            return None;
         }
-        // Decades: 1990s, '90s.
-        if let Some(num) = lower.strip_suffix('s').map(|x| x.trim_start_matches('\'')) {
-            if is_all_digits(num) && (num.len() == 4 || num.len() == 2) && num.ends_with('0') {
-                if let Ok(v) = num.parse::<u64>() {
-                    self.emit(words(&n.decade(v), Some("CD")), Some(s), ctx, None);
-                    return 1;
-                }
-            }
+        let v = num.parse::<u64>().ok()?;
+        self.emit(
+            words(&self.nums.decade(v), Some("CD")),
+            Some(t.s),
+            ctx,
+            None,
+        );
+        Some(1)
+    }
+
+    /// Times: 3:45, 3:45pm, 3:45 pm.
+    fn clock_time(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        if !t.s.contains(':') {
+            return None;
         }
-        // Times: 3:45, 3:45pm, 3:45 pm.
-        if s.contains(':') {
-            if let Some(mut exps) = self.time_core(s) {
-                if matches!(next_lower.as_deref(), Some("am" | "pm" | "a.m" | "p.m")) {
-                    let ap = next_lower.unwrap_or_default();
-                    exps.extend(spelled(&ap));
-                    self.emit(exps, Some(s), ctx, None);
-                    return 2;
-                }
-                self.emit(exps, Some(s), ctx, None);
-                return 1;
-            }
+        let mut exps = self.time_core(t.s)?;
+        if let Some(ap) = t.next_am_pm() {
+            exps.extend(spelled(ap));
+            self.emit(exps, Some(t.s), ctx, None);
+            return Some(2);
         }
-        // Dates: m/d/y, y-m-d, d.m.y.
-        if let Some(exps) = self.date_core(s) {
-            self.emit(exps, Some(s), ctx, None);
-            self.after_date = true;
-            return 1;
+        self.emit(exps, Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// Dates: m/d/y, y-m-d, d.m.y.
+    fn date(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let exps = self.date_core(t.s)?;
+        self.emit(exps, Some(t.s), ctx, None);
+        self.after_date = true;
+        Some(1)
+    }
+
+    /// Fractions: 1/2, 3/4.
+    fn fraction(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let (a, b) = t.s.split_once('/')?;
+        if !(is_all_digits(a) && is_all_digits(b) && a.len() <= 3 && b.len() <= 3) {
+            return None;
         }
-        // Fractions: 1/2, 3/4.
-        if let Some((a, b)) = s.split_once('/') {
-            if is_all_digits(a) && is_all_digits(b) && a.len() <= 3 && b.len() <= 3 {
-                if let (Ok(x), Ok(y)) = (a.parse(), b.parse()) {
-                    if let Some(t) = n.fraction(x, y) {
-                        self.emit(words(&t, Some("CD")), Some(s), ctx, None);
-                        return 1;
-                    }
-                }
-            }
-        }
-        // Phone numbers and ranges: digit groups joined by hyphens (or dots, +1 prefix).
+        let text = self.nums.fraction(a.parse().ok()?, b.parse().ok()?)?;
+        self.emit(words(&text, Some("CD")), Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// Phone numbers and ranges: digit groups joined by hyphens (or dots, +1 prefix).
+    fn digit_groups(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let s = t.s;
+        let n = self.nums;
         let groups: Vec<&str> = s.trim_start_matches('+').split(['-', '.']).collect();
-        if groups.len() >= 2 && groups.iter().all(|g| is_all_digits(g)) && !s.starts_with('-') {
-            let total: usize = groups.iter().map(|g| g.len()).sum();
-            if groups.len() == 2
-                && total <= 8
-                && s.contains('-')
-                && groups.iter().all(|g| g.len() <= 4)
-                && !(groups[0].len() == 3 && groups[1].len() == 4)
-            {
-                let a: u64 = groups[0].parse().unwrap_or(0);
-                let b: u64 = groups[1].parse().unwrap_or(0);
-                let read = |v: u64, g: &str| {
-                    if g.len() == 4 && (1100..2100).contains(&v) {
-                        n.year(v)
-                    } else {
-                        n.cardinal(v)
-                    }
-                };
-                let text = format!("{} to {}", read(a, groups[0]), read(b, groups[1]));
-                self.emit(words(&text, Some("CD")), Some(s), ctx, None);
-                return 1;
-            }
-            if total >= 7 || s.starts_with('+') {
-                let exps: Vec<Exp> = groups
-                    .iter()
-                    .flat_map(|g| words(&n.digits(g), Some("CD")))
-                    .collect();
-                self.emit(exps, Some(s), ctx, None);
-                return 1;
-            }
+        if groups.len() < 2 || !groups.iter().all(|g| is_all_digits(g)) || s.starts_with('-') {
+            return None;
         }
-        // Numbers, with a unit after them (attached or next), or as years.
+        let total: usize = groups.iter().map(|g| g.len()).sum();
+        if groups.len() == 2
+            && total <= 8
+            && s.contains('-')
+            && groups.iter().all(|g| g.len() <= 4)
+            && !(groups[0].len() == 3 && groups[1].len() == 4)
+        {
+            let read = |g: &str| {
+                let v: u64 = g.parse().unwrap_or(0);
+                if g.len() == 4 && (1100..2100).contains(&v) {
+                    n.year(v)
+                } else {
+                    n.cardinal(v)
+                }
+            };
+            let text = format!("{} to {}", read(groups[0]), read(groups[1]));
+            self.emit(words(&text, Some("CD")), Some(s), ctx, None);
+            return Some(1);
+        }
+        if total >= 7 || s.starts_with('+') {
+            let exps: Vec<Exp> = groups
+                .iter()
+                .flat_map(|g| words(&n.digits(g), Some("CD")))
+                .collect();
+            self.emit(exps, Some(s), ctx, None);
+            return Some(1);
+        }
+        None
+    }
+
+    /// Numbers, with a unit after them (attached or in the next token), as years, as the
+    /// day of a month, or before am/pm.
+    fn number(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let s = t.s;
         let numeric_end = s
             .char_indices()
             .find(|(i, c)| {
@@ -1068,207 +1172,251 @@ impl<'a> Normalizer<'a> {
                     || (*i == 0 && (*c == '-' || *c == '+')))
             })
             .map_or(s.len(), |(i, _)| i);
-        if numeric_end > 0 && s[..numeric_end].chars().any(|c| c.is_ascii_digit()) {
-            let num = &s[..numeric_end];
-            let unit = s[numeric_end..].to_ascii_lowercase();
-            let int_only = is_all_digits(num);
-            let value_is_one = num.trim_start_matches('+') == "1";
-            if !unit.is_empty() {
-                if let Some([one, many]) = en.units.get(&unit) {
-                    if let Some(x) = n.decimal(num) {
-                        let u = if value_is_one { one } else { many };
-                        self.emit(words(&format!("{x} {u}"), Some("CD")), Some(s), ctx, None);
-                        return 1;
-                    }
-                }
-            } else {
-                // A year?
-                if int_only && num.len() == 4 {
-                    let v: u64 = num.parse().unwrap_or(0);
-                    let era = next_lower.as_deref().and_then(|nl| {
-                        en.dates
-                            .eras
-                            .get(nl.trim_end_matches('.').replace('.', "").as_str())
-                    });
-                    let cue = self
-                        .prev
-                        .as_deref()
-                        .is_some_and(|p| en.dates.year_cues.iter().any(|c| c == p));
-                    if (1000..2100).contains(&v)
-                        && (cue || self.after_month || self.after_date || era.is_some())
-                    {
-                        let mut text = n.year(v);
-                        let mut used = 1;
-                        if let Some(e) = era {
-                            text = format!("{text} {e}");
-                            used = 2;
-                        }
-                        self.emit(words(&text, Some("CD")), Some(s), ctx, None);
-                        self.after_month = false;
-                        self.after_date = false;
-                        return used;
-                    }
-                }
-                // A day after a month name: March 5 → March fifth.
-                if int_only && self.after_month && num.len() <= 2 {
-                    let v: u64 = num.parse().unwrap_or(0);
-                    if (1..=31).contains(&v) {
-                        self.emit(words(&n.ordinal(v), Some("CD")), Some(s), ctx, None);
-                        self.after_month = false;
-                        self.after_date = true;
-                        return 1;
-                    }
-                }
-                if let Some(exps) = self.number_core(num) {
-                    // A unit or month in the next token.
-                    if let Some(nl) = next_lower.as_deref() {
-                        if let Some([one, many]) = en.units.get(nl).filter(|_| {
-                            nl != "s"
-                                && nl != "m"
-                                && nl != "h"
-                                && nl != "g"
-                                && nl != "l"
-                                && nl != "st"
-                                && nl != "min"
-                        }) {
-                            let u = if value_is_one { one } else { many };
-                            let mut e = exps;
-                            e.extend(words(u, None));
-                            let orig = match next {
-                                Some(Raw::Text { s: ns, .. }) => format!("{s} {ns}"),
-                                _ => s.to_string(),
-                            };
-                            self.emit(e, Some(&orig), ctx, None);
-                            return 2;
-                        }
-                        if let Some(month) = en
-                            .dates
-                            .months
-                            .iter()
-                            .position(|m| m == nl.trim_end_matches('.'))
-                        {
-                            // 5 March → the fifth of March.
-                            let v: u64 = num.parse().unwrap_or(0);
-                            if int_only && (1..=31).contains(&v) {
-                                let text =
-                                    format!("the {} of {}", n.ordinal(v), en.dates.months[month]);
-                                let orig = match next {
-                                    Some(Raw::Text { s: ns, .. }) => format!("{s} {ns}"),
-                                    _ => s.to_string(),
-                                };
-                                self.emit(words(&text, Some("CD")), Some(&orig), ctx, None);
-                                self.after_date = true;
-                                return 2;
-                            }
-                        }
-                        if matches!(nl, "am" | "pm" | "a.m" | "p.m") && int_only {
-                            let v: u64 = num.parse().unwrap_or(0);
-                            if (1..=12).contains(&v) {
-                                let mut e = exps;
-                                e.extend(spelled(nl));
-                                self.emit(e, Some(s), ctx, None);
-                                return 2;
-                            }
-                        }
-                    }
-                    let _ = after;
-                    self.emit(exps, Some(s), ctx, None);
-                    return 1;
+        if numeric_end == 0 || !s[..numeric_end].chars().any(|c| c.is_ascii_digit()) {
+            return None;
+        }
+        let num = &s[..numeric_end];
+        let unit = s[numeric_end..].to_ascii_lowercase();
+        if !unit.is_empty() {
+            return self.number_with_unit(t, num, &unit, ctx);
+        }
+        if let Some(used) = self.year(t, num, ctx) {
+            return Some(used);
+        }
+        if let Some(used) = self.day_after_month(t, num, ctx) {
+            return Some(used);
+        }
+        let exps = self.number_core(num)?;
+        Some(self.number_before(t, num, exps, ctx))
+    }
+
+    /// A number with its unit attached: 5kg, 3km.
+    fn number_with_unit(
+        &mut self,
+        t: &Ahead<'_>,
+        num: &str,
+        unit: &str,
+        ctx: &Arc<Context>,
+    ) -> Option<usize> {
+        let [one, many] = self.en.units.get(unit)?;
+        let x = self.nums.decimal(num)?;
+        let u = if num.trim_start_matches('+') == "1" {
+            one
+        } else {
+            many
+        };
+        self.emit(words(&format!("{x} {u}"), Some("CD")), Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// A four-digit number after a year cue, a month or a date, or before an era (1066 AD).
+    fn year(&mut self, t: &Ahead<'_>, num: &str, ctx: &Arc<Context>) -> Option<usize> {
+        let en = self.en;
+        if !(is_all_digits(num) && num.len() == 4) {
+            return None;
+        }
+        let v: u64 = num.parse().unwrap_or(0);
+        let era = t.next_lower.as_deref().and_then(|nl| {
+            en.dates
+                .eras
+                .get(nl.trim_end_matches('.').replace('.', "").as_str())
+        });
+        let cue = self
+            .prev
+            .as_deref()
+            .is_some_and(|p| en.dates.year_cues.iter().any(|c| c == p));
+        if !(1000..2100).contains(&v)
+            || !(cue || self.after_month || self.after_date || era.is_some())
+        {
+            return None;
+        }
+        let mut text = self.nums.year(v);
+        let mut used = 1;
+        if let Some(e) = era {
+            text = format!("{text} {e}");
+            used = 2;
+        }
+        self.emit(words(&text, Some("CD")), Some(t.s), ctx, None);
+        self.after_month = false;
+        self.after_date = false;
+        Some(used)
+    }
+
+    /// A day after a month name: March 5 → March fifth.
+    fn day_after_month(&mut self, t: &Ahead<'_>, num: &str, ctx: &Arc<Context>) -> Option<usize> {
+        if !(is_all_digits(num) && self.after_month && num.len() <= 2) {
+            return None;
+        }
+        let v: u64 = num.parse().unwrap_or(0);
+        if !(1..=31).contains(&v) {
+            return None;
+        }
+        self.emit(
+            words(&self.nums.ordinal(v), Some("CD")),
+            Some(t.s),
+            ctx,
+            None,
+        );
+        self.after_month = false;
+        self.after_date = true;
+        Some(1)
+    }
+
+    /// A plain number, taking the next token along when it is a unit (5 kg), a month
+    /// (5 March → the fifth of March) or am/pm after an hour (5 pm).
+    fn number_before(
+        &mut self,
+        t: &Ahead<'_>,
+        num: &str,
+        mut exps: Vec<Exp>,
+        ctx: &Arc<Context>,
+    ) -> usize {
+        let en = self.en;
+        let int_only = is_all_digits(num);
+        if let Some(nl) = t.next_lower.as_deref() {
+            // Single letters and `st`/`min` after a number are too often not units.
+            let unit = en
+                .units
+                .get(nl)
+                .filter(|_| !matches!(nl, "s" | "m" | "h" | "g" | "l" | "st" | "min"));
+            if let Some([one, many]) = unit {
+                let u = if num.trim_start_matches('+') == "1" {
+                    one
+                } else {
+                    many
+                };
+                exps.extend(words(u, None));
+                self.emit(exps, Some(&t.with_next()), ctx, None);
+                return 2;
+            }
+            if let Some(month) = en
+                .dates
+                .months
+                .iter()
+                .position(|m| m == nl.trim_end_matches('.'))
+            {
+                let v: u64 = num.parse().unwrap_or(0);
+                if int_only && (1..=31).contains(&v) {
+                    let text =
+                        format!("the {} of {}", self.nums.ordinal(v), en.dates.months[month]);
+                    self.emit(words(&text, Some("CD")), Some(&t.with_next()), ctx, None);
+                    self.after_date = true;
+                    return 2;
                 }
             }
-        }
-        // Hours with am/pm attached: 3pm.
-        if let Some(h) = lower
-            .strip_suffix("am")
-            .or_else(|| lower.strip_suffix("pm"))
-        {
-            if is_all_digits(h) && h.len() <= 2 {
-                let v: u64 = h.parse().unwrap_or(0);
+            if let Some(ap) = t.next_am_pm().filter(|_| int_only) {
+                let v: u64 = num.parse().unwrap_or(0);
                 if (1..=12).contains(&v) {
-                    let mut e = words(&n.cardinal(v), Some("CD"));
-                    e.extend(spelled(&lower[h.len()..]));
-                    self.emit(e, Some(s), ctx, None);
-                    return 1;
+                    exps.extend(spelled(ap));
+                    self.emit(exps, Some(t.s), ctx, None);
+                    return 2;
                 }
             }
         }
-        // E-mail and web addresses.
-        if (s.contains('@') && s.contains('.'))
+        self.emit(exps, Some(t.s), ctx, None);
+        1
+    }
+
+    /// Hours with am/pm attached: 3pm.
+    fn hour_with_am_pm(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let lower = &t.lower;
+        let h = lower
+            .strip_suffix("am")
+            .or_else(|| lower.strip_suffix("pm"))?;
+        if !(is_all_digits(h) && h.len() <= 2) {
+            return None;
+        }
+        let v: u64 = h.parse().unwrap_or(0);
+        if !(1..=12).contains(&v) {
+            return None;
+        }
+        let mut e = words(&self.nums.cardinal(v), Some("CD"));
+        e.extend(spelled(&lower[h.len()..]));
+        self.emit(e, Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// E-mail and web addresses, read part by part with their punctuation named.
+    fn address(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let lower = &t.lower;
+        let is_address = (t.s.contains('@') && t.s.contains('.'))
             || lower.starts_with("http")
-            || lower.starts_with("www.")
-        {
-            let mut exps = Vec::new();
-            let body = lower
-                .trim_start_matches("https://")
-                .trim_start_matches("http://");
-            let mut part = String::new();
-            for c in body.chars().chain(std::iter::once(' ')) {
-                if c.is_ascii_alphanumeric() {
-                    part.push(c);
-                    continue;
+            || lower.starts_with("www.");
+        if !is_address {
+            return None;
+        }
+        let mut exps = Vec::new();
+        let body = lower
+            .trim_start_matches("https://")
+            .trim_start_matches("http://");
+        let mut part = String::new();
+        for c in body.chars().chain(std::iter::once(' ')) {
+            if c.is_ascii_alphanumeric() {
+                part.push(c);
+                continue;
+            }
+            if !part.is_empty() {
+                if part == "www" {
+                    exps.extend(spelled(&part));
+                } else {
+                    exps.extend(self.word_like(&part));
                 }
-                if !part.is_empty() {
-                    if part == "www" {
-                        exps.extend(spelled(&part));
+                part.clear();
+            }
+            let name = match c {
+                '.' => Some("dot"),
+                '@' => Some("at"),
+                '/' => Some("slash"),
+                ':' => Some("colon"),
+                '-' => Some("dash"),
+                '_' => Some("underscore"),
+                _ => None,
+            };
+            if let Some(nm) = name {
+                exps.push(w(nm));
+            }
+        }
+        while exps
+            .last()
+            .is_some_and(|e| e.text == "slash" || e.text == "dot")
+        {
+            exps.pop();
+        }
+        self.emit(exps, Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// Symbols alone or leading a word (#1, @name, &).
+    fn symbol(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> Option<usize> {
+        let first = t.s.chars().next()?;
+        let name = self.en.symbols.get(&first.to_string())?;
+        let rest = &t.s[first.len_utf8()..];
+        let mut exps = words(name, None);
+        if !rest.is_empty() {
+            let mut sub = Vec::new();
+            split_chunk(rest, ctx, &mut sub);
+            for r in sub {
+                if let Raw::Text { s: part, .. } = r {
+                    if let Some(e) = self.number_core(&part) {
+                        exps.extend(e);
                     } else {
                         exps.extend(self.word_like(&part));
                     }
-                    part.clear();
-                }
-                let name = match c {
-                    '.' => Some("dot"),
-                    '@' => Some("at"),
-                    '/' => Some("slash"),
-                    ':' => Some("colon"),
-                    '-' => Some("dash"),
-                    '_' => Some("underscore"),
-                    _ => None,
-                };
-                if let Some(nm) = name {
-                    exps.push(w(nm));
                 }
             }
-            while exps
-                .last()
-                .is_some_and(|e| e.text == "slash" || e.text == "dot")
-            {
-                exps.pop();
-            }
-            self.emit(exps, Some(s), ctx, None);
-            return 1;
         }
-        // Symbols alone or leading a word (#1, @name, &).
-        if let Some(first) = s.chars().next() {
-            if let Some(name) = en.symbols.get(&first.to_string()) {
-                let rest = &s[first.len_utf8()..];
-                let mut exps = words(name, None);
-                if !rest.is_empty() {
-                    let consumed = {
-                        let mut sub = Vec::new();
-                        split_chunk(rest, ctx, &mut sub);
-                        sub
-                    };
-                    for r in consumed {
-                        if let Raw::Text { s: t, .. } = r {
-                            if let Some(e) = self.number_core(&t) {
-                                exps.extend(e);
-                            } else {
-                                exps.extend(self.word_like(&t));
-                            }
-                        }
-                    }
-                }
-                self.emit(exps, Some(s), ctx, None);
-                return 1;
-            }
+        self.emit(exps, Some(t.s), ctx, None);
+        Some(1)
+    }
+
+    /// Ordinary words; a token with nothing speakable is dropped with a warning.
+    fn ordinary_word(&mut self, t: &Ahead<'_>, ctx: &Arc<Context>) -> usize {
+        let exps = self.word_like(t.s);
+        self.check_month(&t.lower);
+        if exps.is_empty() && !t.s.is_empty() {
+            self.warn(format!("`{}` cannot be spoken and was dropped", t.s));
         }
-        // Ordinary words.
-        let exps = self.word_like(s);
-        self.check_month(&lower);
-        if exps.is_empty() && !s.is_empty() {
-            self.warn(format!("`{s}` cannot be spoken and was dropped"));
-        }
-        self.emit(exps, Some(s), ctx, None);
+        self.emit(exps, Some(t.s), ctx, None);
         1
     }
 
@@ -1336,28 +1484,15 @@ fn is_trail_only(s: &str) -> bool {
 
 fn sentence_kind(tokens: &[Tok]) -> SentenceKind {
     let last_punct = tokens.iter().rev().find_map(|t| match t {
-        Tok::Punct { text, .. } if !matches!(text.as_str(), "\"" | "'" | ")" | "]") => {
-            Some(text.as_str())
-        }
+        Tok::Punct { text, .. } if !SentenceKind::looks_past(text) => Some(text.as_str()),
         Tok::Word(_) => Some(""),
         _ => None,
     });
     let first_word = tokens.iter().find_map(|t| match t {
-        Tok::Word(w) => Some(w.text.to_ascii_lowercase()),
+        Tok::Word(w) => Some(w.text.as_str()),
         _ => None,
     });
-    match last_punct {
-        Some("?") => {
-            if first_word.is_some_and(|f| WH_WORDS.contains(&f.as_str())) {
-                SentenceKind::WhQuestion
-            } else {
-                SentenceKind::Question
-            }
-        }
-        Some("!") => SentenceKind::Exclamation,
-        Some("," | ";" | ":" | "—" | "...") => SentenceKind::Continuation,
-        _ => SentenceKind::Statement,
-    }
+    SentenceKind::from_ending(last_punct, first_word)
 }
 
 /// Normalises the markup into sentences. Warnings about dropped text are appended to
