@@ -18,6 +18,7 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use stats_alloc::{StatsAlloc, INSTRUMENTED_SYSTEM};
 use std::alloc::System;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 use talking_head::app::sim_thread::{MockClock, Published};
@@ -53,6 +54,40 @@ const WORKERS: [&str; 6] = [
 fn head() -> Arc<HeadModel> {
     static HEAD: OnceLock<Arc<HeadModel>> = OnceLock::new();
     Arc::clone(HEAD.get_or_init(|| Arc::new(HeadModel::builtin().expect("built-in head"))))
+}
+
+/// The harness's renderer: the soak draws no pixels, so it applies nothing and counts the
+/// texture bytes the window uploads (egui_kittest's default renderer, never asked to draw,
+/// keeps every frame's texture changes until its first drawing, which is not the app's
+/// memory).
+#[derive(Clone, Default)]
+struct UploadCounter(Arc<AtomicU64>);
+
+impl UploadCounter {
+    fn bytes(&self) -> u64 {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+impl egui_kittest::TestRenderer for UploadCounter {
+    fn handle_delta(&mut self, delta: &mut egui::TexturesDelta) {
+        let bytes: usize = delta
+            .set
+            .values()
+            .flat_map(|deltas| deltas.iter())
+            .map(|d| d.image.width() * d.image.height() * d.image.bytes_per_pixel())
+            .sum();
+        self.0.fetch_add(bytes as u64, Ordering::Relaxed);
+        delta.clear();
+    }
+
+    fn render(
+        &mut self,
+        _ctx: &egui::Context,
+        _output: &egui::FullOutput,
+    ) -> Result<image::RgbaImage, String> {
+        Err("the soak draws no pixels".into())
+    }
 }
 
 /// Bytes on the heap now.
@@ -184,7 +219,7 @@ fn ten_thousand_steps_of_a_restless_user() {
 /// the growth is ten times smaller, so the simulation and the workers are not the cause).
 /// Run it with `cargo test --release --test app_soak -- --ignored` once that is fixed.
 #[test]
-#[ignore = "the window's heap grows about 40 KiB per UI frame (RELIABILITY.md); the soak's other checks run above"]
+#[ignore = "the window's heap grows about 40 KiB per UI frame, inside egui with text that changes every frame (RELIABILITY.md); the soak's other checks run above"]
 fn the_heap_does_not_grow_after_warm_up() {
     soak(true);
 }
@@ -224,8 +259,10 @@ fn soak(check_heap: bool) {
     app.record_settings.settle_s = 0.1;
     app.record_settings.tail_ms = 100.0;
     app.speech_panel.voice = "formant".into();
+    let uploads = UploadCounter::default();
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 900.0))
+        .renderer(uploads.clone())
         .build_ui_state(|ui, app: &mut App| app.ui(ui), app);
     let _ = h.run_ok();
     let disc = h.get_by_label(DISC_LABEL).rect();
@@ -234,7 +271,7 @@ fn soak(check_heap: bool) {
     let mut rng = Rng(0x50A4_2026);
     let mut counts = Counts::default();
     let mut expected_dropped = 0u64;
-    let mut heap: Vec<(u64, i64)> = Vec::new();
+    let mut heap: Vec<(u64, i64, u64)> = Vec::new();
     let mut step = 0u64;
     let mut next_checkpoint = CHECKPOINT_EVERY;
     let mut iteration = 0u64;
@@ -340,12 +377,12 @@ fn soak(check_heap: bool) {
         }
         if step >= next_checkpoint {
             quiesce(&mut h);
-            heap.push((step, live_bytes()));
+            heap.push((step, live_bytes(), uploads.bytes()));
             next_checkpoint += CHECKPOINT_EVERY;
         }
     }
     quiesce(&mut h);
-    heap.push((step, live_bytes()));
+    heap.push((step, live_bytes(), uploads.bytes()));
     let leftovers: Vec<String> = std::fs::read_dir(&folder)
         .expect("the folder")
         .flatten()
@@ -365,7 +402,8 @@ fn soak(check_heap: bool) {
     let _ = std::fs::remove_dir_all(&root);
 
     let warm = heap[0].1;
-    let growth: Vec<i64> = heap.iter().map(|(_, b)| b - warm).collect();
+    let growth: Vec<i64> = heap.iter().map(|(_, b, _)| b - warm).collect();
+    let uploaded_after_warm_up = heap.last().map_or(0, |c| c.2) - heap[0].2;
     eprintln!(
         "soak: {step} steps ({} executed, {} dropped, {} expected by the catch-up rule) in {:.1} s; {counts:?}",
         stats.steps,
@@ -378,8 +416,13 @@ fn soak(check_heap: bool) {
         warm as f64 / (1024.0 * 1024.0),
         heap.iter()
             .zip(&growth)
-            .map(|((s, _), g)| (*s, g / 1024))
+            .map(|((s, _, _), g)| (*s, g / 1024))
             .collect::<Vec<_>>()
+    );
+    eprintln!(
+        "soak: texture bytes uploaded: {} KiB before the warm-up checkpoint, {} KiB after",
+        heap[0].2 / 1024,
+        uploaded_after_warm_up / 1024
     );
     assert_eq!(
         stats.dropped, expected_dropped,
