@@ -56,8 +56,9 @@ pub struct F0Track {
 
 impl F0Track {
     /// Tracks the pitch of a mono recording (brought to 16 kHz first: pitch needs no more,
-    /// and the tracker's work grows with the square of the rate).
-    pub fn new(recording: &Pcm) -> F0Track {
+    /// and the tracker's work grows with the square of the rate). Fails only for a recording
+    /// whose rate cannot be resampled (zero).
+    pub fn new(recording: &Pcm) -> Result<F0Track, crate::audio::AudioError> {
         let config = PitchConfig {
             hop_ms: 10.0,
             min_hz: 60.0,
@@ -66,12 +67,12 @@ impl F0Track {
         };
         let rate = super::features::RATE;
         let samples =
-            crate::audio::resample::resample(&recording.samples, recording.sample_rate, rate);
+            crate::audio::resample::resample(&recording.samples, recording.sample_rate, rate)?;
         let frames = track_pitch(&samples, rate, &config);
-        F0Track {
+        Ok(F0Track {
             frames,
             hop_s: 0.010,
-        }
+        })
     }
 
     /// Frames with centres in `[a_s, b_s)`.

@@ -450,7 +450,9 @@ impl Worker {
         if self.cancelled() {
             return Ok(());
         }
-        prosody::apply(&mut alignment, &F0Track::new(&mono));
+        let f0 =
+            F0Track::new(&mono).map_err(|e| format!("cannot track the recording's pitch: {e}"))?;
+        prosody::apply(&mut alignment, &f0);
         let mood = self.mood();
         alignment.show_emotion(mood.point);
         let rate = mono.sample_rate;

@@ -839,7 +839,7 @@ impl App {
         }
         self.check_gpu();
         if let Some(sim) = self.sim.as_mut().filter(|_| !self.hold_face) {
-            self.shown.clone_from(&sim.latest());
+            self.shown.clone_from(sim.latest());
         }
         let busy = self.status_ui(ui);
 
