@@ -1,8 +1,12 @@
-//! Audio/visual sync: the mouth opening of the time-line and the loudness envelope of the
-//! speech our diphone voice synthesizes for the same input line up within 20 ms
-//! (cross-correlation), well inside the ITU-R BT.1359 detectability thresholds (45 ms audio
-//! lead, 125 ms audio lag). Needs the Festvox voice `kal` (`scripts/deps.sh` installs it).
+//! Audio/visual sync of the plan: the `jaw_open` control of the time-line leads the loudness
+//! envelope of the speech our diphone voice synthesizes for the same input by the jaw's
+//! response lead (`[channels.jaw]` in `assets/visemes.toml`, the time the simulated skin takes
+//! to follow), within 20 ms (cross-correlation): lip sync plans the mouth on the sound, then
+//! asks for it that much earlier. What the viewer sees, the skin and the pixels, is checked by
+//! `tests/lipsync_skin.rs` and `tests/lipsync_pixels.rs`. Needs the Festvox voice `kal`
+//! (`scripts/deps.sh` installs it).
 
+use talking_head::animation::visemes::VisemeTable;
 use talking_head::animation::{AnimationConfig, Animator, Utterance};
 use talking_head::controls::Control;
 use talking_head::emotion::{EmotionModel, EmotionPoint};
@@ -99,7 +103,12 @@ fn best_lag_ms(text: &str, emotion: &str) -> (f64, f64) {
 }
 
 #[test]
-fn mouth_opening_and_audio_envelope_align_within_20_ms() {
+fn the_jaw_control_leads_the_audio_envelope_by_the_jaws_response_time() {
+    let lead = VisemeTable::builtin()
+        .expect("visemes")
+        .channel_of(Control::JawOpen)
+        .expect("a jaw channel")
+        .lead_ms;
     for (text, emotion) in [
         ("Papa bought a map of the moon, and mama made more jam.", ""),
         (
@@ -109,14 +118,15 @@ fn mouth_opening_and_audio_envelope_align_within_20_ms() {
         ("Nobody came to see the old man in the tower.", "sadness"),
     ] {
         let (lag, r) = best_lag_ms(text, emotion);
-        eprintln!("{text:?} ({emotion}): lag {lag} ms, correlation {r:.2}");
+        eprintln!("{text:?} ({emotion}): lag {lag} ms (the jaw's lead {lead} ms), correlation {r:.2}");
         assert!(
             r > 0.4,
             "{text:?}: mouth and sound hardly correlate ({r:.2})"
         );
         assert!(
-            lag.abs() <= 20.0,
-            "{text:?}: the mouth is {lag} ms off the sound"
+            (lag + lead).abs() <= 20.0,
+            "{text:?}: the jaw control is {lag} ms off the sound, not {} ms",
+            -lead
         );
     }
 }

@@ -1,12 +1,14 @@
 //! The time-line played through the face simulation, measured on the simulated skin in mm: the
 //! lips meet at the centre of every /p b m/ (gap under 1 mm), also with a wide smile, an open
-//! surprised jaw, a sad face, fast speech and the closure's lead anywhere from 50 to 90 ms, and
-//! part again for the open vowel after it; /aa/ drops the jaw more than /iy/, /uw/ pushes the
-//! lips forward.
+//! surprised jaw, a sad face, fast speech and the closure's hold starting 20 ms earlier or
+//! ending 10 ms later than the data says (on top of the response leads, which plan the mouth
+//! earlier by the skin's delay), and part again for the open vowel after it; /aa/ drops the jaw
+//! more than /iy/, /uw/ pushes the lips forward. Each state is the face at the time of the
+//! frame whose controls drove the step that ends in it, as in `animate` and `record`.
 
 use glam::Vec3;
 use std::sync::{Arc, OnceLock};
-use talking_head::animation::visemes::{closure_weight, VisemeTable, BUILTIN_VISEMES};
+use talking_head::animation::visemes::{VisemeTable, BUILTIN_VISEMES};
 use talking_head::animation::{AnimationConfig, Animator, Timeline, Utterance};
 use talking_head::emotion::{EmotionModel, EmotionPoint};
 use talking_head::face::{HeadModel, Simulator};
@@ -160,21 +162,33 @@ fn aa_drops_the_jaw_more_than_iy_and_uw_pushes_the_lips_forward() {
     );
 }
 
-/// The built-in viseme table with the bilabial closure's lead replaced.
-fn with_lip_lead(lead_ms: f64) -> Arc<VisemeTable> {
-    let line = BUILTIN_VISEMES
+/// The built-in viseme table with the bilabial closure's lead and lag replaced.
+fn with_lip_timing(lead_ms: f64, lag_ms: f64) -> Arc<VisemeTable> {
+    let mut inside = false;
+    let text: Vec<String> = BUILTIN_VISEMES
         .lines()
-        .skip_while(|l| l.trim() != "[closures.lips]")
-        .find(|l| l.trim_start().starts_with("lead_ms"))
-        .expect("[closures.lips] lead_ms");
-    let text = BUILTIN_VISEMES.replacen(line, &format!("lead_ms = {lead_ms:.1}"), 1);
-    let table = VisemeTable::from_toml(&text, "visemes with another lead").expect("visemes");
+        .map(|l| {
+            let t = l.trim();
+            if t.starts_with('[') {
+                inside = t == "[closures.lips]";
+            }
+            if inside && t.starts_with("lead_ms") {
+                format!("lead_ms = {lead_ms:.1}")
+            } else if inside && t.starts_with("lag_ms") {
+                format!("lag_ms = {lag_ms:.1}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let table = VisemeTable::from_toml(&text.join("\n"), "visemes with another closure timing")
+        .expect("visemes");
     assert!(
         table
             .closures
             .iter()
-            .any(|c| c.name == "lips" && c.lead_ms == lead_ms),
-        "the lead was not replaced"
+            .any(|c| c.name == "lips" && c.lead_ms == lead_ms && c.lag_ms == lag_ms),
+        "the timing was not replaced"
     );
     Arc::new(table)
 }
@@ -183,21 +197,26 @@ fn with_lip_lead(lead_ms: f64) -> Arc<VisemeTable> {
 /// force at t (the lips are closing again).
 fn next_hold_begun(p: &Played, i: usize, t: f64) -> bool {
     let table = p.animator.lips().table();
-    let t = t + table.lead_ms;
-    p.animator.utterance().segments[i + 1..].iter().any(|s| {
-        table.viseme(s.phone).closure.is_some_and(|ci| {
-            let cl = &table.closures[ci];
-            let centre = s.start_ms + s.duration_ms / 2.0;
-            closure_weight(
-                t,
-                centre,
-                s.duration_ms,
-                cl.core,
-                cl.lead_ms,
-                table.closure_ramp_ms,
-            ) > 0.0
-        })
-    })
+    // The jaw's controls at t are planned for t + its response lead.
+    let jaw_lead = table
+        .channel_of(talking_head::controls::Control::JawOpen)
+        .map_or(0.0, |c| c.lead_ms);
+    let after = p.animator.utterance().segments[i].end_ms();
+    p.animator
+        .lips()
+        .holds(t + jaw_lead)
+        .iter()
+        .any(|&(start, _)| start >= after - 1e-9)
+}
+
+fn builtin_lips() -> talking_head::animation::visemes::Closure {
+    VisemeTable::builtin()
+        .expect("visemes")
+        .closures
+        .iter()
+        .find(|c| c.name == "lips")
+        .cloned()
+        .expect("the lips' closure")
 }
 
 fn is_open_vowel(p: Phone) -> bool {
@@ -223,8 +242,14 @@ fn bilabials_close_and_release_under_every_emotion_rate_and_lead() {
                 InputFormat::Ssml,
             ),
         ] {
-            for lead in [50.0, 90.0] {
-                let p = play_with(&input, format, point, Some(with_lip_lead(lead)));
+            // The data's timing, and a longer lead or lag.
+            let lips = builtin_lips();
+            for (lead, lag) in [
+                (lips.lead_ms, lips.lag_ms),
+                (lips.lead_ms + 20.0, lips.lag_ms),
+                (lips.lead_ms, lips.lag_ms + 10.0),
+            ] {
+                let p = play_with(&input, format, point, Some(with_lip_timing(lead, lag)));
                 let segs = &p.animator.utterance().segments;
                 let mut report = Vec::new();
                 let mut count = 0;
@@ -238,7 +263,7 @@ fn bilabials_close_and_release_under_every_emotion_rate_and_lead() {
                     report.push(format!("{}@{centre:.0}: {gap:.2}", s.phone));
                     if gap >= 1.0 {
                         failures.push(format!(
-                            "{emotion}, {rate}, lead {lead}: lips {gap:.2} mm apart at /{}/ ({centre:.0} ms)",
+                            "{emotion}, {rate}, lead {lead}, lag {lag}: lips {gap:.2} mm apart at /{}/ ({centre:.0} ms)",
                             s.phone
                         ));
                     }
@@ -252,17 +277,17 @@ fn bilabials_close_and_release_under_every_emotion_rate_and_lead() {
                         report.push(format!("then {open:.2}"));
                         if open < 1.5 {
                             failures.push(format!(
-                                "{emotion}, {rate}, lead {lead}: lips only {open:.2} mm apart 60 ms after /{}/ ({after:.0} ms) before an open vowel",
+                                "{emotion}, {rate}, lead {lead}, lag {lag}: lips only {open:.2} mm apart 60 ms after /{}/ ({after:.0} ms) before an open vowel",
                                 s.phone
                             ));
                         }
                     }
                 }
                 assert!(count >= 9, "{emotion}, {rate}: {count} bilabials");
-                eprintln!("{emotion}, {rate}, lead {lead}: {report:?}");
+                eprintln!("{emotion}, {rate}, lead {lead}, lag {lag}: {report:?}");
             }
         }
     }
-    assert!(released >= 16, "only {released} releases checked");
+    assert!(released >= 24, "only {released} releases checked");
     assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -165,24 +165,21 @@ fn the_lips_close_at_every_bilabial_even_in_a_broad_smile() {
             }
             count += 1;
             let centre = s.start_ms + s.duration_ms / 2.0;
-            // The frame nearest the centre, as the simulation samples it.
-            let t = (centre / STEP_MS).round() * STEP_MS;
-            let c = a.sample(t);
+            // Each control is planned its channel's response lead ahead (so that the skin
+            // closes at the centre): the frame nearest the centre less that lead, as the
+            // simulation samples it, holds the closure.
+            let at = |ctl: Control| {
+                let lead = table.lead_ms + table.channel_of(ctl).map_or(0.0, |c| c.lead_ms);
+                let t = ((centre - lead) / STEP_MS).round() * STEP_MS;
+                (t, a.sample(t).get(ctl))
+            };
             for &(ctl, lim) in &lips.at_most {
-                assert!(
-                    c.get(ctl) <= lim + 1e-6,
-                    "{} at {t} ms: {ctl} = {}",
-                    s.phone,
-                    c.get(ctl)
-                );
+                let (t, v) = at(ctl);
+                assert!(v <= lim + 1e-6, "{} at {t} ms: {ctl} = {v}", s.phone);
             }
             for &(ctl, lim) in &lips.at_least {
-                assert!(
-                    c.get(ctl) >= lim - 1e-6,
-                    "{} at {t} ms: {ctl} = {}",
-                    s.phone,
-                    c.get(ctl)
-                );
+                let (t, v) = at(ctl);
+                assert!(v >= lim - 1e-6, "{} at {t} ms: {ctl} = {v}", s.phone);
             }
         }
         assert!(count >= 12, "{count} bilabials");

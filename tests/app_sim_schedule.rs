@@ -85,7 +85,8 @@ fn every_step_runs_at_its_deadline_while_the_ui_holds_its_snapshot() {
     assert!(sim.wait_for_step(200, WAIT));
     let p = sim.latest().clone();
     assert_eq!(p.current.step, 200);
-    assert_eq!(p.current.time, Duration::from_secs(5));
+    // Step 200 ran at 5 s and stands for the end of its step.
+    assert_eq!(p.current.time, Duration::from_secs(5) + DT);
     assert_eq!(p.previous.step, 199);
     assert_eq!(p.current.nodes[0].x, 200.0);
     assert_eq!(p.stats.dropped, 0);
@@ -143,7 +144,7 @@ fn a_late_thread_catches_up_and_stays_on_the_grid() {
     clock.advance(DT * 5);
     assert!(sim.wait_for_step(5, WAIT));
     let p = sim.latest().clone();
-    assert_eq!(p.current.time, DT * 5);
+    assert_eq!(p.current.time, DT * 6);
     assert_eq!(
         (p.stats.steps, p.stats.dropped, p.stats.late_wakes),
         (5, 0, 1)
@@ -152,11 +153,11 @@ fn a_late_thread_catches_up_and_stays_on_the_grid() {
     clock.advance(DT * 20);
     assert!(sim.wait_for_step(25, WAIT));
     let p = sim.latest().clone();
-    assert_eq!(p.current.time, DT * 25, "state time stays n·dt");
+    assert_eq!(p.current.time, DT * 26, "state time stays (n + 1)·dt");
     assert_eq!((p.stats.steps, p.stats.dropped), (13, 12));
     clock.advance(DT);
     assert!(sim.wait_for_step(26, WAIT));
-    assert_eq!(sim.latest().current.time, DT * 26);
+    assert_eq!(sim.latest().current.time, DT * 27);
     assert_eq!(log.lock().expect("log").len(), 14);
     assert!(
         (p.stats.lateness_max_s - 0.475).abs() < 1e-9,
@@ -212,18 +213,19 @@ fn on_the_real_clock_the_schedule_holds_while_a_core_is_busy() {
     let p = sim.latest().clone();
     let now = clock.now() - started;
     assert!(frames > 100, "the UI thread ran ({frames} frames)");
-    // Every state sits on the 25 ms grid, counted from the start, dropped steps included.
-    assert_eq!(p.current.time, DT * (p.current.step as u32));
+    // Every state sits on the 25 ms grid, counted from the start, dropped steps included: step
+    // n stands for the end of its step, (n + 1)·dt.
+    assert_eq!(p.current.time, DT * (p.current.step as u32 + 1));
     assert_eq!(p.current.step, p.stats.steps + p.stats.dropped);
     // Bounded check: the thread is not behind the clock by more than its catch-up window,
     // and did not run ahead of it (generous bounds: the machine may be loaded).
     assert!(
-        p.current.time <= now,
+        p.current.time <= now + DT,
         "{:?} ran ahead of {now:?}",
         p.current.time
     );
     assert!(
-        now - p.current.time < Duration::from_millis(500),
+        (now + DT).saturating_sub(p.current.time) < Duration::from_millis(500),
         "{:?} behind {now:?}",
         p.current.time
     );

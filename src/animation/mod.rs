@@ -100,7 +100,9 @@ impl Default for AnimationConfig {
 /// One step of a time-line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
-    /// Time from the start of the audio, ms.
+    /// Time from the start of the audio, ms: the instant the frame's face is meant for. Played
+    /// through the simulation, these controls drive the step that *ends* at `t_ms` (the state
+    /// at `t_ms`), as everywhere in the program.
     pub t_ms: f64,
     /// The phone under way (None in silence outside the utterance).
     pub phone: Option<Phone>,
@@ -245,7 +247,8 @@ impl Animator {
             .fold(0.0, f32::max)
     }
 
-    /// Every channel at t, before combination.
+    /// Every channel at t, before combination (and before the response leads: see
+    /// [`Animator::sample`]).
     pub fn channels(&self, t: f64) -> Channels {
         let emotion = self.emotion.point_at(t);
         Channels {
@@ -256,10 +259,36 @@ impl Animator {
         }
     }
 
-    /// The face's controls at t (ms from the start of the audio).
+    /// The face's controls at t (ms from the start of the audio): the channels combined, with
+    /// the controls of each response channel of the viseme table (jaw, lips, corners) taken
+    /// from the combination at `t + lead` instead, so that the simulated skin, which follows
+    /// its controls that much late, shows the mouth of t at t. Whole combinations are shifted
+    /// (lip sync, the expression's share, the speech weight and the closure holds together), so
+    /// a channel's controls are exactly those of the uncompensated face `lead` ms later.
     pub fn sample(&self, t: f64) -> FaceControls {
+        self.sample_adjusted(t, &|_| {})
+    }
+
+    /// [`Animator::sample`] with the channels changed by `adjust` before every combination
+    /// (the app shifts the expression when the user picks another emotion mid-sentence).
+    pub fn sample_adjusted(&self, t: f64, adjust: &dyn Fn(&mut Channels)) -> FaceControls {
         let t = if t.is_finite() { t } else { 0.0 };
-        self.combine(&self.channels(t))
+        let at = |t: f64| {
+            let mut ch = self.channels(t);
+            adjust(&mut ch);
+            self.combine(&ch)
+        };
+        let mut out = at(t);
+        for channel in &self.lips.table().channels {
+            if channel.lead_ms == 0.0 {
+                continue;
+            }
+            let led = at(t + channel.lead_ms);
+            for &c in &channel.controls {
+                out.set(c, led.get(c));
+            }
+        }
+        out
     }
 
     /// Channels combined by this animation's rules (for callers that change a channel first,

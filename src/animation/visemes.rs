@@ -74,6 +74,9 @@ pub struct Closure {
     pub core: f64,
     /// How much earlier than the core the hold starts, ms (the face needs a moment to close).
     pub lead_ms: f64,
+    /// How much later than the core the hold ends, ms: the response leads move the whole
+    /// mouth earlier, the release too, and the skin parts sooner than it closes.
+    pub lag_ms: f64,
     /// Controls held at or below a value (those that would open the lips).
     pub at_most: Vec<(Control, f32)>,
     /// Controls held at or above a value (those that close them).
@@ -101,6 +104,21 @@ impl Closure {
     }
 }
 
+/// A group of lip-sync controls whose skin follows them with about the same delay (the jaw,
+/// the lips, the corners), and the lead that compensates it: lip sync asks for the channel's
+/// shape this much earlier, so that the simulated skin, not the control, meets the sound.
+/// Measured from the simulation's step responses (`face::response`; the leads in
+/// `assets/visemes.toml` are derived by `examples/face_lag.rs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeadChannel {
+    /// Its name in the data (`jaw`, `lips`, `corners`).
+    pub name: String,
+    /// The lip-sync controls in it.
+    pub controls: Vec<Control>,
+    /// How much earlier they are planned, ms.
+    pub lead_ms: f64,
+}
+
 /// One phone's viseme.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Viseme {
@@ -123,6 +141,9 @@ pub struct VisemeTable {
     pub closures: Vec<Closure>,
     /// Shift of the articulation against the audio, ms (positive: the face leads).
     pub lead_ms: f64,
+    /// The response channels and their leads (on top of `lead_ms`); lip-sync controls in no
+    /// channel (the tongue, drawn rigidly from its controls) have no lead of their own.
+    pub channels: Vec<LeadChannel>,
     /// Segments whose centres are farther than this from t are not evaluated.
     pub horizon_ms: f64,
     /// Fade of a closure's hold around its core, ms.
@@ -137,8 +158,21 @@ struct FileDoc {
     closure_ramp_ms: f64,
     #[serde(default)]
     closures: BTreeMap<String, FileClosure>,
+    #[serde(default)]
+    channels: BTreeMap<String, FileChannel>,
     phone: BTreeMap<String, FileViseme>,
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileChannel {
+    controls: Vec<String>,
+    lead_ms: f64,
+}
+
+/// The largest lead a channel may have, ms (a face slower than this would need more than a
+/// lead to speak).
+pub const MAX_CHANNEL_LEAD_MS: f64 = 300.0;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -146,6 +180,8 @@ struct FileClosure {
     core: f64,
     #[serde(default)]
     lead_ms: f64,
+    #[serde(default)]
+    lag_ms: f64,
     #[serde(default)]
     at_most: BTreeMap<String, f32>,
     #[serde(default)]
@@ -222,11 +258,12 @@ impl VisemeTable {
         let mut closures = Vec::new();
         let mut closure_index = BTreeMap::new();
         for (name, fc) in &doc.closures {
-            if !(fc.lead_ms.is_finite() && fc.lead_ms >= 0.0) {
-                return Err(bad(format!(
-                    "closure `{name}`: lead_ms = {} must be a number ≥ 0",
-                    fc.lead_ms
-                )));
+            for (what, v) in [("lead_ms", fc.lead_ms), ("lag_ms", fc.lag_ms)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(bad(format!(
+                        "closure `{name}`: {what} = {v} must be a number ≥ 0"
+                    )));
+                }
             }
             if !(0.0..=1.0).contains(&fc.core) {
                 return Err(bad(format!(
@@ -251,6 +288,7 @@ impl VisemeTable {
                 name: name.clone(),
                 core: fc.core,
                 lead_ms: fc.lead_ms,
+                lag_ms: fc.lag_ms,
                 at_most,
                 at_least,
             });
@@ -286,6 +324,40 @@ impl VisemeTable {
             )));
         }
         let controls: Vec<Control> = named.into_iter().collect();
+        // The response channels.
+        let mut channels = Vec::new();
+        let mut owner: BTreeMap<Control, String> = BTreeMap::new();
+        for (name, fc) in &doc.channels {
+            if !(fc.lead_ms.is_finite() && (0.0..=MAX_CHANNEL_LEAD_MS).contains(&fc.lead_ms)) {
+                return Err(bad(format!(
+                    "channel `{name}`: lead_ms = {} must be a number of ms from 0 to {MAX_CHANNEL_LEAD_MS}",
+                    fc.lead_ms
+                )));
+            }
+            let mut members = Vec::new();
+            for c in &fc.controls {
+                for ctl in resolve(c, &format!("channel `{name}`"))? {
+                    if !controls.contains(&ctl) {
+                        return Err(bad(format!(
+                            "channel `{name}`: `{}` is not a lip-sync control (no viseme names it)",
+                            ctl.name()
+                        )));
+                    }
+                    if let Some(other) = owner.insert(ctl, name.clone()) {
+                        return Err(bad(format!(
+                            "`{}` is in both channels `{other}` and `{name}`",
+                            ctl.name()
+                        )));
+                    }
+                    members.push(ctl);
+                }
+            }
+            channels.push(LeadChannel {
+                name: name.clone(),
+                controls: members,
+                lead_ms: fc.lead_ms,
+            });
+        }
         let column = |c: Control| controls.iter().position(|x| *x == c).unwrap_or_default();
         let mut visemes = Vec::with_capacity(Phone::ALL.len());
         for (i, v) in parsed {
@@ -342,6 +414,7 @@ impl VisemeTable {
             visemes,
             closures,
             lead_ms: doc.lead_ms,
+            channels,
             horizon_ms: doc.horizon_ms,
             closure_ramp_ms: doc.closure_ramp_ms,
         })
@@ -354,6 +427,31 @@ impl VisemeTable {
             .position(|p| *p == phone)
             .unwrap_or_default();
         &self.visemes[i]
+    }
+
+    /// The response channel a control belongs to, if any.
+    pub fn channel_of(&self, c: Control) -> Option<&LeadChannel> {
+        self.channels.iter().find(|ch| ch.controls.contains(&c))
+    }
+
+    /// A typical value lip sync asks of a control: the mean of the non-zero targets the
+    /// visemes give it (0 if none). The step responses that derive the leads step each control
+    /// to this.
+    pub fn typical_target(&self, c: Control) -> f32 {
+        let Some(k) = self.controls.iter().position(|x| *x == c) else {
+            return 0.0;
+        };
+        let (sum, n) = self
+            .visemes
+            .iter()
+            .map(|v| v.targets[k])
+            .filter(|t| *t > 0.0)
+            .fold((0.0f32, 0u32), |(s, n), t| (s + t, n + 1));
+        if n == 0 {
+            0.0
+        } else {
+            sum / n as f32
+        }
     }
 
     /// Whether lip sync drives this control.
@@ -454,19 +552,13 @@ impl LipSync {
         }
         // Closure guarantee.
         let mut strongest: Option<(usize, f32)> = None;
-        for &(centre, start, end, phone) in &self.segments[range] {
+        for i in range {
+            let (centre, start, end, phone) = self.segments[i];
             let Some(ci) = table.viseme(phone).closure else {
                 continue;
             };
             let cl = &table.closures[ci];
-            let w = closure_weight(
-                t,
-                centre,
-                end - start,
-                cl.core,
-                cl.lead_ms,
-                table.closure_ramp_ms,
-            );
+            let w = closure_weight(t, centre, end - start, cl, table.closure_ramp_ms);
             if w > 0.0 {
                 table.closures[ci].apply(&mut out, w);
                 if strongest.is_none_or(|(_, sw)| w > sw) {
@@ -484,24 +576,39 @@ impl LipSync {
     pub fn sample(&self, t_ms: f64) -> FaceControls {
         self.sample_full(t_ms).controls
     }
+
+    /// The closure holds in force at t (lip sync's own time, before any response lead), as
+    /// (start of the held segment, ms, weight), in time order.
+    pub fn holds(&self, t_ms: f64) -> Vec<(f64, f32)> {
+        let table = &*self.table;
+        let t = t_ms + table.lead_ms;
+        self.nearby(t)
+            .filter_map(|i| {
+                let (centre, start, end, phone) = self.segments[i];
+                let ci = table.viseme(phone).closure?;
+                let w = closure_weight(
+                    t,
+                    centre,
+                    end - start,
+                    &table.closures[ci],
+                    table.closure_ramp_ms,
+                );
+                (w > 0.0).then_some((start, w))
+            })
+            .collect()
+    }
 }
 
 /// Weight of a closure hold at t: 1 inside the core (the middle `core` fraction of the
 /// segment, but at least half a 25 ms step either side of the centre so a sampled frame always
-/// falls in it, and starting `lead_ms` early), fading to 0 over `ramp_ms` with a raised cosine.
-pub fn closure_weight(
-    t: f64,
-    centre: f64,
-    duration: f64,
-    core: f64,
-    lead_ms: f64,
-    ramp_ms: f64,
-) -> f32 {
-    let half = (duration * core / 2.0).max(super::STEP_MS / 2.0);
+/// falls in it, starting the closure's `lead_ms` early and ending its `lag_ms` late), fading to
+/// 0 over `ramp_ms` with a raised cosine.
+pub fn closure_weight(t: f64, centre: f64, duration: f64, closure: &Closure, ramp_ms: f64) -> f32 {
+    let half = (duration * closure.core / 2.0).max(super::STEP_MS / 2.0);
     let d = if t < centre {
-        centre - t - half - lead_ms
+        centre - t - half - closure.lead_ms
     } else {
-        t - centre - half
+        t - centre - half - closure.lag_ms
     };
     if d <= 0.0 {
         1.0

@@ -12,11 +12,18 @@
 //!   owes (at most [`SimConfig::max_catch_up`] of them; older ones are dropped and counted).
 //! - Controls move toward the target through a critically damped second-order filter, so the
 //!   face eases into a new expression instead of jumping.
-//! - Speech: the "tts" worker starts an utterance with [`SimCommand::Speak`] (its audio clock)
-//!   and sends it sentence by sentence ([`SimCommand::SpeechPart`]); each step the thread reads
-//!   the audio position and samples the sentence under way there, with the expression shifted
-//!   by however far the user's eased target has moved since the sentence was planned (a new
-//!   emotion shows at once). [`SimThread::stop_speech`] ends it at the next step.
+//! - Speech: the "tts" worker starts an utterance with [`SimCommand::Speak`] (its audio clock
+//!   and the output's latency) and sends it sentence by sentence ([`SimCommand::SpeechPart`]);
+//!   each step the thread reads the audio position and samples the sentence at the moment the
+//!   listener hears when the step's state is drawn: the clock's front (the device takes its
+//!   samples in blocks, the front runs on between them) carried on to the end of the step,
+//!   less the output's latency. The expression is shifted by however far the user's eased
+//!   target has moved since the sentence was planned (a new emotion shows at once).
+//!   [`SimThread::stop_speech`] ends it at the next step.
+//! - Time stamps: every state carries the time it stands for ([`FaceSample::time`], the end
+//!   of its step): step n runs at n·dt and gives the face for (n + 1)·dt, so the window,
+//!   which draws at its clock's now, finds states on both sides of now
+//!   ([`Published::interpolate`]) and shows the face of now, with no interpolation delay.
 //! - Breathing ([`SimCommand::Breathing`]): a [`LiveBreathing`] cycle at the activation of the
 //!   emotion shown ([`SimThread::set_activation`]), in-breaths only in the pauses of speech,
 //!   added on top of the face's controls by [`BreathingRules::apply`].
@@ -221,6 +228,10 @@ pub struct SpeechStart {
     pub clock: Arc<dyn MediaClock>,
     /// Audio before the time-line's 0 (the silence the animation's lead-in plays over), ms.
     pub lead_ms: f64,
+    /// From the clock's front to the listener's ear, ms ([`crate::audio::OutputTiming`]).
+    pub latency_ms: f64,
+    /// The most the clock jumps at once (the device's block), ms.
+    pub block_ms: f64,
 }
 
 impl std::fmt::Debug for SpeechStart {
@@ -229,6 +240,8 @@ impl std::fmt::Debug for SpeechStart {
             .field("id", &self.id)
             .field("position_ms", &self.clock.position_ms())
             .field("lead_ms", &self.lead_ms)
+            .field("latency_ms", &self.latency_ms)
+            .field("block_ms", &self.block_ms)
             .finish()
     }
 }
@@ -255,8 +268,15 @@ pub enum SimCommand {
 pub struct FaceSample {
     /// The step that produced it (0: the start).
     pub step: u64,
-    /// Its simulated time from the thread's start.
+    /// The time it represents on the thread's clock, from the schedule's start
+    /// ([`SimThread::origin`]): the end of its step. Step n runs when the clock reaches n·dt
+    /// and gives the face for (n + 1)·dt (its controls are those of that moment), so the
+    /// window, drawing at [`SimThread::now`], has a state on either side of now and
+    /// interpolates without a delay.
     pub time: Duration,
+    /// The position on the utterance's time-line this state shows, ms: the moment the
+    /// listener hears at `time` (None out of speech).
+    pub speech_ms: Option<f64>,
     /// Skin node positions.
     pub nodes: Vec<Vec3>,
     /// The controls it was stepped with (the face's and breathing).
@@ -324,22 +344,40 @@ pub struct Published {
 }
 
 impl Published {
-    /// The state to draw at time `now` (same clock as the thread's): drawing runs one step
-    /// behind the simulation, so `now` between the newest state's time and one step later maps
-    /// onto the interval from the previous state to the newest. Writes the skin into `nodes`
-    /// (reusing its allocation) and returns the controls and the blend factor used.
+    /// The blend factor of the newest state at time `now` (same clock as the thread's): where
+    /// `now` lies between the two states' times, clamped to them (a late thread shows its
+    /// newest state until the next one comes).
+    pub fn alpha_at(&self, now: Duration) -> f32 {
+        let (a, b) = (self.previous.time, self.current.time);
+        if self.current.step == self.previous.step || b <= a {
+            return 1.0;
+        }
+        (now.saturating_sub(a).as_secs_f64() / (b - a).as_secs_f64()).clamp(0.0, 1.0) as f32
+    }
+
+    /// The utterance's time-line position the face drawn at `now` shows, ms (None out of
+    /// speech).
+    pub fn speech_ms_at(&self, now: Duration) -> Option<f64> {
+        let alpha = f64::from(self.alpha_at(now));
+        match (self.previous.speech_ms, self.current.speech_ms) {
+            (Some(a), Some(b)) => Some(a + (b - a) * alpha),
+            (None, b) => b,
+            (a, None) => a,
+        }
+    }
+
+    /// The state to draw at time `now` ([`SimThread::now`]): each state carries the
+    /// time it represents, the newest one a step ahead of the clock, so `now` falls between the
+    /// two and the skin is interpolated there, with no delay. Writes the skin into `nodes`
+    /// (reusing its allocation) and returns the controls and the blend factor used. (`dt` is
+    /// the thread's step: with no step taken yet, the newest state is shown.)
     pub fn interpolate(
         &self,
         now: Duration,
         dt: Duration,
         nodes: &mut Vec<Vec3>,
     ) -> (FaceControls, f32) {
-        let alpha = if self.current.step == self.previous.step || dt.is_zero() {
-            1.0
-        } else {
-            (now.saturating_sub(self.current.time).as_secs_f64() / dt.as_secs_f64()).clamp(0.0, 1.0)
-                as f32
-        };
+        let alpha = if dt.is_zero() { 1.0 } else { self.alpha_at(now) };
         nodes.clear();
         let (a, b) = (&self.previous.nodes, &self.current.nodes);
         if a.len() == b.len() {
@@ -374,6 +412,7 @@ pub struct SimThread {
     step: Arc<AtomicU64>,
     inputs: Arc<Inputs>,
     clock: Arc<dyn Clock>,
+    origin: Duration,
     config: SimConfig,
     thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -427,9 +466,11 @@ impl SimThread {
             }
         }
         let (tx, rx) = sync_channel(config.channel_capacity.max(1));
+        // The face before the first step: what is shown until the first step's end.
         let start = FaceSample {
             step: 0,
-            time: Duration::ZERO,
+            time: config.dt(),
+            speech_ms: None,
             nodes: stepper.skin_nodes().to_vec(),
             controls: FaceControls::neutral(),
             face: FaceControls::neutral(),
@@ -471,6 +512,7 @@ impl SimThread {
             step,
             inputs,
             clock,
+            origin: start,
             config,
             thread: Some(thread),
         })
@@ -537,6 +579,17 @@ impl SimThread {
         &self.clock
     }
 
+    /// The clock's time when the schedule started: [`FaceSample::time`] counts from it.
+    pub fn origin(&self) -> Duration {
+        self.origin
+    }
+
+    /// The clock's time now on the schedule's time-line (as [`FaceSample::time`] counts): what
+    /// to draw the face for.
+    pub fn now(&self) -> Duration {
+        self.clock.now().saturating_sub(self.origin)
+    }
+
     /// The settings.
     pub fn config(&self) -> SimConfig {
         self.config
@@ -586,6 +639,10 @@ struct Speech {
     id: u64,
     clock: Arc<dyn MediaClock>,
     lead_ms: f64,
+    latency_ms: f64,
+    block_ms: f64,
+    /// The clock's front as last estimated: (thread time, position ms).
+    front: Option<(Duration, f64)>,
     parts: Vec<SpeechPart>,
     ended: bool,
 }
@@ -596,9 +653,29 @@ fn smoothstep(x: f64) -> f32 {
 }
 
 impl Speech {
-    /// The position on the utterance's time-line, ms.
-    fn time_ms(&self) -> f64 {
-        let t = self.clock.position_ms() - self.lead_ms;
+    /// Reads the audio clock at thread time `now` and estimates its front (see
+    /// [`crate::audio::OutputTiming`]): the clock jumps a block at a time, the front runs on
+    /// between jumps, so the estimate runs on with the thread's clock from the last one, kept
+    /// within a block above the count (no drift, never backwards while the count grows).
+    fn read_clock(&mut self, now: Duration) {
+        let p = self.clock.position_ms();
+        let p = if p.is_finite() { p } else { 0.0 };
+        let predicted = match self.front {
+            Some((t, f)) => f + now.saturating_sub(t).as_secs_f64() * 1000.0,
+            None => p,
+        };
+        self.front = Some((now, predicted.clamp(p, p + self.block_ms.max(0.0))));
+    }
+
+    /// The position on the utterance's time-line that the listener hears at thread time
+    /// `at`, ms: the clock's front (read at `read_clock`'s time, carried on to `at`), less
+    /// the output's latency and the silence before the time-line's 0.
+    fn time_ms(&self, at: Duration) -> f64 {
+        let front = match self.front {
+            Some((t, f)) => f + (at.as_secs_f64() - t.as_secs_f64()) * 1000.0,
+            None => self.clock.position_ms(),
+        };
+        let t = front - self.latency_ms - self.lead_ms;
         if t.is_finite() {
             t
         } else {
@@ -617,12 +694,12 @@ impl Speech {
 
     /// One part's controls at `t` with the expression shifted by `user - base`.
     fn part_sample(p: &SpeechPart, t: f64, user: &FaceControls) -> FaceControls {
-        let mut ch = p.animator.channels(t - p.start_ms);
-        for &c in Control::ALL {
-            let v = ch.expression.get(c) + user.get(c) - p.base.get(c);
-            ch.expression.set(c, c.clamp(v));
-        }
-        p.animator.combine(&ch)
+        p.animator.sample_adjusted(t - p.start_ms, &|ch| {
+            for &c in Control::ALL {
+                let v = ch.expression.get(c) + user.get(c) - p.base.get(c);
+                ch.expression.set(c, c.clamp(v));
+            }
+        })
     }
 
     /// The face's controls and activation at `t`, given the user's eased target; `None` before
@@ -748,6 +825,9 @@ impl Worker {
                             id: start.id,
                             clock: start.clock,
                             lead_ms: start.lead_ms,
+                            latency_ms: start.latency_ms,
+                            block_ms: start.block_ms,
+                            front: None,
                             parts: Vec::new(),
                             ended: false,
                         });
@@ -794,25 +874,31 @@ impl Worker {
             }
             let user_activation = f64::from_bits(self.inputs.activation.load(Ordering::Acquire));
             let mut position = None;
+            if let Some(sp) = &mut speech {
+                sp.read_clock(elapsed);
+            }
             for _ in 0..owed {
-                if speech.as_ref().is_some_and(|sp| sp.over(sp.time_ms())) {
+                // This step runs for the clock's (done + 1)·dt and ends at (done + 2)·dt: the
+                // moment its state stands for, and the one its controls are taken at.
+                let represents = at(done + 2);
+                if speech.as_ref().is_some_and(|sp| sp.over(sp.time_ms(represents))) {
                     speech = None;
                     easing.jump(&current.face);
                 }
                 let eased = easing.step(&target, dt_s);
                 let mut face = eased;
                 let mut activation = user_activation;
+                let mut speech_ms = None;
                 phrases.clear();
                 if let Some(sp) = &speech {
-                    let t = sp.time_ms();
-                    {
-                        if let Some((c, a)) = sp.sample(t, &eased, user_activation) {
-                            face = c;
-                            activation = a;
-                        }
-                        sp.phrases(t, at(done + 1).as_secs_f64(), &mut phrases);
-                        position = Some((sp.id, t));
+                    let t = sp.time_ms(represents);
+                    if let Some((c, a)) = sp.sample(t, &eased, user_activation) {
+                        face = c;
+                        activation = a;
                     }
+                    sp.phrases(t, represents.as_secs_f64(), &mut phrases);
+                    position = Some((sp.id, t));
+                    speech_ms = Some(t);
                 }
                 if speech.is_none() {
                     position = None;
@@ -820,7 +906,7 @@ impl Worker {
                 let mut controls = face;
                 let mut volume = 0.0;
                 if let Some(rules) = &breathing {
-                    volume = breath.update(rules, at(done + 1).as_secs_f64(), activation, &phrases);
+                    volume = breath.update(rules, represents.as_secs_f64(), activation, &phrases);
                     rules.apply(volume, activation, &mut controls);
                 }
                 let t0 = Instant::now();
@@ -832,7 +918,8 @@ impl Worker {
                 stats.steps += 1;
                 std::mem::swap(&mut previous, &mut current);
                 current.step = done;
-                current.time = at(done);
+                current.time = represents;
+                current.speech_ms = speech_ms;
                 current.nodes.clear();
                 current.nodes.extend_from_slice(self.stepper.skin_nodes());
                 current.controls = controls;
@@ -882,21 +969,27 @@ mod tests {
     }
 
     #[test]
-    fn interpolation_runs_one_step_behind() {
+    fn interpolation_places_states_by_their_time() {
         let mut p = Published::default();
         p.previous.nodes = vec![Vec3::ZERO];
         p.previous.step = 3;
-        p.previous.time = Duration::from_millis(75);
+        p.previous.time = Duration::from_millis(100);
+        p.previous.speech_ms = Some(40.0);
         p.current.nodes = vec![Vec3::X];
         p.current.step = 4;
-        p.current.time = Duration::from_millis(100);
+        p.current.time = Duration::from_millis(125);
+        p.current.speech_ms = Some(65.0);
         p.current.controls = FaceControls::neutral().with(Control::JawOpen, 1.0);
         let dt = Duration::from_millis(25);
         let mut nodes = Vec::new();
+        // Step 4 ran at 100 ms and stands for 125 ms: at 110 ms the face is 40 % of the way.
         let (c, a) = p.interpolate(Duration::from_millis(110), dt, &mut nodes);
         assert!((a - 0.4).abs() < 1e-5);
         assert!((nodes[0].x - 0.4).abs() < 1e-5);
         assert!((c[Control::JawOpen] - 0.4).abs() < 1e-5);
+        let heard = p.speech_ms_at(Duration::from_millis(110)).expect("speaking");
+        assert!((heard - 50.0).abs() < 1e-9, "{heard}");
+        // A late thread: the newest state holds.
         let (_, a) = p.interpolate(Duration::from_millis(500), dt, &mut nodes);
         assert_eq!(a, 1.0);
         assert_eq!(nodes[0], Vec3::X);

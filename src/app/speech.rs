@@ -13,7 +13,8 @@
 //!    that one sentence, idle emotion the emotion in force, the user's blending rule);
 //! 3. hands the animation to the simulation thread ([`SimCommand::SpeechPart`]) and the samples
 //!    to the audio queue; the first sentence is preceded by the animation's lead-in as silence
-//!    ([`SimCommand::Speak`] carries the audio clock and that lead), so the mouth anticipates
+//!    ([`SimCommand::Speak`] carries the audio clock, that lead and the output's latency, so
+//!    the face shows what the listener hears, not what the device has taken), so the mouth anticipates
 //!    the first phone exactly as in `animate` and `record`, and the last is followed by the
 //!    animation's settling tail as silence, so the clock (which counts only samples played)
 //!    runs on until the face has come to rest.
@@ -356,10 +357,13 @@ impl Worker {
                 let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
                     .map_err(|e| format!("cannot play the speech: {e}"))?;
                 let lead_ms = -animator.start_ms().min(0.0);
+                let timing = o.timing();
                 let start = SpeechStart {
                     id: self.request.id,
                     clock: Arc::new(o.clock()),
                     lead_ms,
+                    latency_ms: timing.latency.as_secs_f64() * 1000.0,
+                    block_ms: timing.block.as_secs_f64() * 1000.0,
                 };
                 self.send(SimCommand::Speak(start))?;
                 let lead = vec![0.0f32; (lead_ms / ms_per_sample).round() as usize];

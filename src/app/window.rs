@@ -818,9 +818,9 @@ impl App {
         match (&self.head, &self.camera) {
             (Some(head), Some(camera)) if self.renderer_ready => {
                 let dt = self.sim_config.dt();
-                let (controls, _) = self
-                    .shown
-                    .interpolate(self.clock.now(), dt, &mut self.nodes);
+                // The states' times count from the simulation's start.
+                let now = self.sim.as_ref().map_or(Duration::ZERO, |s| s.now());
+                let (controls, _) = self.shown.interpolate(now, dt, &mut self.nodes);
                 match face_adapter::frame(head, &controls, Some(&self.nodes)) {
                     Ok(mut frame) => {
                         self.paint_blush(&mut frame);

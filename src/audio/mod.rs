@@ -68,7 +68,32 @@ pub enum Pace {
 struct MockLog {
     samples: Vec<f32>,
     first_sample_at: Option<Instant>,
+    /// Every block it took: when, and the clock's count before it.
+    pulls: Vec<(Instant, u64)>,
 }
+
+/// How an output's clock relates to what the listener hears.
+///
+/// The device takes samples from the queue in blocks (one callback's buffer) and the clock
+/// ([`ring::PlaybackClock`]) jumps by a block at a time. Between two callbacks the samples
+/// taken run on at the sample rate, on a line through the count just after each callback (the
+/// clock's *front*, within one block above the count); a sample is heard `latency` after the
+/// front passes it: the block it came in plays after what the device had queued before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputTiming {
+    /// From the clock's front to the listener.
+    pub latency: Duration,
+    /// The longest block the device takes at once.
+    pub block: Duration,
+    /// Where the numbers come from, in words.
+    pub source: &'static str,
+}
+
+/// The block assumed for a device that does not say (rodio aims at 50 ms buffers).
+pub const DEFAULT_DEVICE_BLOCK: Duration = Duration::from_millis(50);
+
+/// The mock device's block: it takes 10 ms at a time.
+const MOCK_BLOCK: Duration = Duration::from_millis(10);
 
 enum Backend {
     Device(rodio::MixerDeviceSink),
@@ -84,6 +109,7 @@ pub struct Output {
     clock: PlaybackClock,
     done: Arc<AtomicBool>,
     started: Instant,
+    timing: OutputTiming,
 }
 
 /// The rodio source that plays a [`StreamReader`]: each sample is one lock-free pull.
@@ -141,6 +167,7 @@ impl Output {
         let (writer, reader) = ring::stream(capacity, sample_rate);
         let clock = reader.clock();
         let done = Arc::new(AtomicBool::new(false));
+        let timing = device_timing(sink.config());
         sink.mixer().add(RingSource {
             reader,
             rate,
@@ -152,17 +179,31 @@ impl Output {
                 clock,
                 done,
                 started: Instant::now(),
+                timing,
             },
             writer,
         ))
     }
 
     /// A mock device consuming the stream on its own thread at the given pace. (Unlike a
-    /// real callback it records what it plays, so it allocates; it is for tests.)
+    /// real callback it records what it plays, so it allocates; it is for tests.) It hears
+    /// what it takes at once: see [`Output::mock_with_latency`].
     pub fn mock(
         sample_rate: u32,
         pace: Pace,
         capacity: usize,
+    ) -> Result<(Output, StreamWriter), AudioError> {
+        Output::mock_with_latency(sample_rate, pace, capacity, Duration::ZERO)
+    }
+
+    /// A mock device with a known latency: each block it takes (10 ms in real time) plays
+    /// over the 10 ms that begin `queued` after it was taken, as a sound card plays a buffer
+    /// after the audio it already holds. [`Output::heard_at`] says which sample is heard when.
+    pub fn mock_with_latency(
+        sample_rate: u32,
+        pace: Pace,
+        capacity: usize,
+        queued: Duration,
     ) -> Result<(Output, StreamWriter), AudioError> {
         let (writer, mut reader) = ring::stream(capacity, sample_rate);
         let clock = reader.clock();
@@ -177,13 +218,16 @@ impl Output {
                 let start = Instant::now();
                 let mut blocks = 0u32;
                 loop {
+                    let before = reader.clock().samples_played();
                     let n = reader.pull(&mut buf);
                     if n > 0 {
                         if let Ok(mut l) = log2.lock() {
+                            let now = Instant::now();
                             if l.first_sample_at.is_none() {
-                                l.first_sample_at = Some(Instant::now());
+                                l.first_sample_at = Some(now);
                             }
                             l.samples.extend_from_slice(&buf[..n]);
+                            l.pulls.push((now, before));
                         }
                     }
                     if reader.is_done() {
@@ -207,12 +251,21 @@ impl Output {
                 done2.store(true, Ordering::Release);
             });
         let thread = thread.map_err(|_| AudioError::ThreadFailed)?;
+        let block = match pace {
+            Pace::RealTime => MOCK_BLOCK,
+            Pace::AsFastAsPossible => Duration::ZERO,
+        };
         Ok((
             Output {
                 backend: Backend::Mock { thread, log },
                 clock,
                 done,
                 started: Instant::now(),
+                timing: OutputTiming {
+                    latency: queued + block,
+                    block,
+                    source: "mock device",
+                },
             },
             writer,
         ))
@@ -221,6 +274,33 @@ impl Output {
     /// The playback clock.
     pub fn clock(&self) -> PlaybackClock {
         self.clock.clone()
+    }
+
+    /// How the clock relates to what is heard.
+    pub fn timing(&self) -> OutputTiming {
+        self.timing
+    }
+
+    /// The mock device's position, in samples, that the listener hears at `at` (`None` before
+    /// the first sample is heard, and for a real device).
+    pub fn heard_at(&self, at: Instant) -> Option<f64> {
+        let Backend::Mock { log, .. } = &self.backend else {
+            return None;
+        };
+        let queued = self.timing.latency.saturating_sub(self.timing.block);
+        let rate = f64::from(self.clock.sample_rate());
+        let log = log.lock().ok()?;
+        let i = log
+            .pulls
+            .partition_point(|(t, _)| *t + queued <= at)
+            .checked_sub(1)?;
+        let (t, before) = log.pulls[i];
+        let after = log
+            .pulls
+            .get(i + 1)
+            .map_or(self.clock.samples_played(), |p| p.1);
+        let since = at.duration_since(t + queued).as_secs_f64();
+        Some((before as f64 + since * rate).min(after as f64))
     }
 
     /// Whether the stream has ended and everything was played.
@@ -259,5 +339,27 @@ impl Output {
                 Ok(std::mem::take(&mut l.samples))
             }
         }
+    }
+}
+
+/// The timing of a rodio device from the configuration it reports: its buffer is the block,
+/// and a sample is heard after the buffer it came in and the one before it (the device plays
+/// one buffer while the next is filled).
+fn device_timing(config: &rodio::stream::DeviceSinkConfig) -> OutputTiming {
+    let rate = config.sample_rate().get();
+    match config.buffer_size() {
+        rodio::cpal::BufferSize::Fixed(frames) if rate > 0 && *frames > 0 => {
+            let block = Duration::from_secs_f64(f64::from(*frames) / f64::from(rate));
+            OutputTiming {
+                latency: 2 * block,
+                block,
+                source: "the device's buffer size",
+            }
+        }
+        _ => OutputTiming {
+            latency: 2 * DEFAULT_DEVICE_BLOCK,
+            block: DEFAULT_DEVICE_BLOCK,
+            source: "assumed (the device does not say)",
+        },
     }
 }

@@ -3,10 +3,14 @@
 //! tests and for users who drive another renderer.
 //!
 //! Each frame also carries what the face simulation makes of it: the frames' controls drive
-//! `face::sim` one 25 ms step each from rest, and after each step the skin gives `lip_gap_mm`
+//! `face::sim` one 25 ms step each from rest, and the state the step ends in gives `lip_gap_mm`
 //! (the distance between the landmarks `upper_lip_mid` and `lower_lip_mid`), `jaw_drop_mm` (how
 //! far the `chin` landmark has come down from rest) and `jaw_open` (the mandible's opening as
-//! the simulation applied it, 0-1).
+//! the simulation applied it, 0-1). Every number of a frame belongs to its `t_ms`: the step
+//! that frame's controls drive ends at `t_ms`, and the simulated state carries that time
+//! (its `time_s`), so the skin of a frame is the face at `t_ms`, as the video and the window
+//! show it then. (The lip-sync controls of a frame lead the sound by the face's response time,
+//! `[channels]` in `assets/visemes.toml`, so that the skin meets it.)
 //!
 //! The input is read exactly as `say` reads it (same TEXT, `--file`, `--emotion`, `--input`,
 //! `--voice`) and timed sentence by sentence on the voice's sample grid, so `say --wav` with
@@ -70,6 +74,8 @@ struct JsonFrame<'a> {
 /// What the simulated skin does in one frame.
 #[derive(Debug, Clone, Copy)]
 struct Skin {
+    /// The time the state represents (the end of its step), ms.
+    t_ms: f64,
     lip_gap_mm: f32,
     jaw_drop_mm: f32,
     jaw_open: f32,
@@ -86,11 +92,24 @@ fn simulate(timeline: &Timeline) -> anyhow::Result<Vec<Skin>> {
             .with_context(|| format!("the head has no landmark `{name}`"))
     };
     let chin_rest = landmark(&state, "chin")?;
+    if (sim.dt() * 1000.0 - timeline.step_ms).abs() > 1e-9 {
+        anyhow::bail!(
+            "the face simulation steps {} ms at a time, the time-line {} ms",
+            sim.dt() * 1000.0,
+            timeline.step_ms
+        );
+    }
+    // The rest state is the face one step before the first frame; each step ends at its frame.
+    if let Some(first) = timeline.frames.first() {
+        state.time_s = (first.t_ms - timeline.step_ms) / 1000.0;
+    }
     let mut out = Vec::with_capacity(timeline.frames.len());
     for f in &timeline.frames {
         sim.step(&mut state, &f.controls);
         let gap = landmark(&state, "upper_lip_mid")?.distance(landmark(&state, "lower_lip_mid")?);
         out.push(Skin {
+            // In whole microseconds: the sum of steps carries rounding noise.
+            t_ms: (state.time_s * 1e6).round() / 1e3,
             lip_gap_mm: gap * 1000.0,
             jaw_drop_mm: (chin_rest.y - landmark(&state, "chin")?.y) * 1000.0,
             jaw_open: state.controls.get(Control::JawOpen),
@@ -180,7 +199,8 @@ fn print_json(
         .iter()
         .zip(skin)
         .map(|(f, s)| JsonFrame {
-            t_ms: f.t_ms,
+            // The state's own time, which is the frame's (the step ends there).
+            t_ms: s.t_ms,
             phone: f.phone.map(|p| p.name()),
             controls: f.controls.iter().map(|(c, v)| (c.name(), v)).collect(),
             lip_gap_mm: s.lip_gap_mm,

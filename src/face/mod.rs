@@ -39,6 +39,7 @@ pub mod model;
 pub mod muscles;
 pub mod obj;
 pub mod regions;
+pub mod response;
 pub mod sim;
 pub mod skin;
 

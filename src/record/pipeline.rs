@@ -441,17 +441,22 @@ pub fn render_plan(
     let step_ms = SIM_STEP_S * 1000.0;
     let settle_steps = (settings.settle_s / SIM_STEP_S).round() as u64;
 
-    // Settle into the first expression before the first frame.
+    // Every state carries the time it represents (`FaceState::time_s`, on the recording's
+    // time-line): the end of its step. The step that ends at T is driven by the controls of T,
+    // as in `animate` and the app, so a state and the controls of its time belong together.
+    // Settle into the first expression before the first frame: from rest at -settle_s to the
+    // state at 0.
     let t0 = Instant::now();
     let mut state = sim.rest_state();
+    state.time_s = -(settle_steps as f64) * SIM_STEP_S;
     for k in 0..settle_steps {
-        let t = (k as f64 - settle_steps as f64) * step_ms;
-        let c = plan.sim_controls_at(t, settings.settle_s);
+        let t_end = (k as f64 + 1.0 - settle_steps as f64) * step_ms;
+        let c = plan.sim_controls_at(t_end, settings.settle_s);
         sim.step(&mut state, &c);
     }
     timing.simulate += t0.elapsed();
 
-    // `cur` is the state after `k` steps (time k · 25 ms), `nxt` the state after k + 1.
+    // `cur` is the state at k · 25 ms, `nxt` the one at (k + 1) · 25 ms.
     let rules = &plan.signs().blush;
     let mut blush = BlushFollower {
         level: plan.signs().blush_target(&plan.emotion_at(0.0)),
@@ -461,7 +466,7 @@ pub fn render_plan(
     let mut blush_cur = blush.level;
     let t0 = Instant::now();
     let mut nxt = cur.clone();
-    sim.step(&mut nxt, &plan.sim_controls_at(0.0, settings.settle_s));
+    sim.step(&mut nxt, &plan.sim_controls_at(step_ms, settings.settle_s));
     let mut blush_nxt = blush.update(
         plan.signs().blush_target(&plan.emotion_at(step_ms)),
         SIM_STEP_S as f32,
@@ -479,7 +484,7 @@ pub fn render_plan(
             cur = nxt.clone();
             blush_cur = blush_nxt;
             let t = k as f64 * step_ms;
-            sim.step(&mut nxt, &plan.sim_controls_at(t, settings.settle_s));
+            sim.step(&mut nxt, &plan.sim_controls_at(t + step_ms, settings.settle_s));
             blush_nxt = blush.update(
                 plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
                 SIM_STEP_S as f32,
@@ -487,6 +492,7 @@ pub fn render_plan(
             );
         }
         timing.simulate += t0.elapsed();
+        debug_assert!((cur.time_s - ft.step as f64 * SIM_STEP_S).abs() < 1e-6);
         let t0 = Instant::now();
         let a = frames_out.frame_state(&cur, blush_cur, plan.signs())?;
         let b = frames_out.frame_state(&nxt, blush_nxt, plan.signs())?;

@@ -1,8 +1,9 @@
 //! Video frame times on the 40 Hz simulation time-line.
 //!
-//! The simulation steps every 25 ms; a video frame at time t shows the interpolation of the two
-//! states around it: step k = ⌊t / 25 ms⌋ and k + 1, with weight α = t / 25 ms − k on the later
-//! one. Frame i of a video at `fps` frames per second lies at t = i / fps, so a recording of
+//! The simulation steps every 25 ms and each state carries the time it represents, the end of
+//! its step (the step that ends at T is driven by the controls of T); a video frame at time t
+//! shows the interpolation of the two states around it: those at k · 25 ms, k = ⌊t / 25 ms⌋,
+//! and (k + 1) · 25 ms, with weight α = t / 25 ms − k on the later one. Frame i of a video at `fps` frames per second lies at t = i / fps, so a recording of
 //! duration d has ⌈d · fps⌉ frames (at least one) and its last frame lies within one frame of
 //! the end of the audio.
 
@@ -16,9 +17,9 @@ pub struct FrameTime {
     pub index: u64,
     /// Its time, seconds.
     pub time_s: f64,
-    /// The earlier simulation state: the state after `step` steps.
+    /// The earlier simulation state: the one at `step` · 25 ms (after `step` steps).
     pub step: u64,
-    /// Weight of the state after `step + 1` steps, in [0, 1).
+    /// Weight of the state at (`step` + 1) · 25 ms, in [0, 1).
     pub alpha: f32,
 }
 

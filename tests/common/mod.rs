@@ -1,8 +1,11 @@
-//! Helpers shared by the speech tests: a small autocorrelation pitch tracker (kept here, not in
+//! Helpers shared by the tests: the audio-visual sync measure ([`av_sync`]), a small
+//! autocorrelation pitch tracker (kept here, not in
 //! the library, so the synthesis branch's tracker can replace it) and builders for hand-made
 //! segment runs.
 
 #![allow(dead_code)]
+
+pub mod av_sync;
 
 use talking_head::emotion::EmotionPoint;
 use talking_head::speech::{F0Target, Phone, Segment};

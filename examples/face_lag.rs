@@ -1,0 +1,90 @@
+//! Derives the lip-sync leads of `assets/visemes.toml` from the face simulation: for every
+//! response channel (jaw, lips, corners) each of its controls is stepped from the neutral face to
+//! its typical viseme target and back (`face::response`), and the channel's lead is its
+//! controls' mean delay. Prints what it measured; with `--write` it rewrites the channels'
+//! `lead_ms` in `assets/visemes.toml` (comments and layout kept). Run it after retuning the
+//! physics (`assets/head/physics.toml`); `tests/animation_lead.rs` fails until you do.
+//!
+//! ```text
+//! cargo run --release --example face_lag [-- --write]
+//! ```
+
+use std::sync::Arc;
+use talking_head::animation::visemes::{VisemeTable, BUILTIN_VISEMES};
+use talking_head::controls::FaceControls;
+use talking_head::face::{response, HeadModel, Simulator};
+
+/// The viseme file this example derives leads for.
+const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/visemes.toml");
+
+/// `text` with the `lead_ms` of `[channels.NAME]` replaced.
+fn with_lead(text: &str, name: &str, lead_ms: f64) -> Result<String, String> {
+    let header = format!("[channels.{name}]");
+    let mut out = Vec::new();
+    let (mut inside, mut done) = (false, false);
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            inside = t == header;
+        }
+        if inside && !done && t.starts_with("lead_ms") {
+            out.push(format!("lead_ms = {lead_ms:.1}"));
+            done = true;
+        } else {
+            out.push(line.to_string());
+        }
+    }
+    if !done {
+        return Err(format!("{FILE} has no `lead_ms` under {header}"));
+    }
+    let mut s = out.join("\n");
+    if text.ends_with('\n') {
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let write = std::env::args().skip(1).any(|a| a == "--write");
+    let table = VisemeTable::builtin()?;
+    let head = Arc::new(HeadModel::builtin()?);
+    let mut sim = Simulator::new(head)?;
+    let base = FaceControls::neutral();
+    let mut text = std::fs::read_to_string(FILE)?;
+    if text != BUILTIN_VISEMES {
+        eprintln!("note: {FILE} changed since this example was built; measuring the built-in table");
+    }
+    println!(
+        "{:<10} {:<40} {:>6} {:>8} {:>8} {:>8} {:>8}",
+        "channel", "controls", "amount", "on ms", "off ms", "travel", "delay"
+    );
+    for channel in &table.channels {
+        let r = response::channel_response(&mut sim, &base, &channel.controls, &|c| {
+            table.typical_target(c)
+        })?;
+        for c in &r.controls {
+            let names: Vec<&str> = c.controls.iter().map(|c| c.name()).collect();
+            println!(
+                "{:<10} {:<40} {:>6.2} {:>8.1} {:>8.1} {:>6.2}mm {:>8.1}",
+                channel.name,
+                names.join(" "),
+                c.amount,
+                c.on.delay_ms(),
+                c.off.delay_ms(),
+                c.travel_mm(),
+                c.delay_ms()
+            );
+        }
+        let lead = r.delay_ms().round();
+        println!(
+            "{:<10} lead {lead:.0} ms (stored {:.1})",
+            channel.name, channel.lead_ms
+        );
+        text = with_lead(&text, &channel.name, lead)?;
+    }
+    if write {
+        std::fs::write(FILE, &text)?;
+        println!("wrote the leads into {FILE}");
+    }
+    Ok(())
+}

@@ -1,0 +1,100 @@
+//! Lip sync as the viewer sees it, end to end on pixels: `talking-head record` renders a short
+//! clip offscreen at a small size (numbered PNG frames and the WAV the video would carry);
+//! the mouth's place in the frame comes from the head's landmarks projected by the camera;
+//! every frame's dark open-mouth pixels there, cross-correlated with the sound's RMS envelope
+//! (20 ms windows, 5 ms hops), line up within ±20 ms with a correlation of at least 0.3.
+//! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
+
+mod common;
+
+use common::av_sync::{pixel_track, MouthRegion, PixelTrack};
+use std::path::PathBuf;
+use std::process::Command;
+use talking_head::face::HeadModel;
+use talking_head::render::CameraPreset;
+
+/// Small frames keep the software renderer quick; the mouth is still some 30 pixels wide.
+const WIDTH: u32 = 192;
+const HEIGHT: u32 = 144;
+const FPS: u32 = 25;
+
+/// Two sentences full of bilabials and open vowels.
+const TEXT: &str = "Papa bought a map of the moon, and mama made more jam. \
+    My mom and dad walked down to the park by the pond.";
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("th-lipsync-pixels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+fn record(name: &str, input: &[&str], region: &MouthRegion) -> PixelTrack {
+    let out = temp(name);
+    let size = format!("{WIDTH}x{HEIGHT}");
+    let fps = FPS.to_string();
+    let mut args = vec![
+        "record",
+        "--quiet",
+        "--size",
+        &size,
+        "--fps",
+        &fps,
+        "--out",
+        out.to_str().expect("path"),
+    ];
+    args.extend_from_slice(input);
+    let o = Command::new(env!("CARGO_BIN_EXE_talking-head"))
+        .args(&args)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        o.status.success(),
+        "record: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let track = pixel_track(&out, f64::from(FPS), region);
+    let _ = std::fs::remove_dir_all(&out);
+    track
+}
+
+#[test]
+fn the_mouth_in_the_pixels_meets_the_sound_within_20_ms() {
+    let head = HeadModel::builtin().expect("head");
+    let region = MouthRegion::of_head(&head, CameraPreset::Front, WIDTH, HEIGHT);
+    // The region is the mouth's: in the lower middle of the frame, a small part of it.
+    assert!(
+        region.x0 > WIDTH / 4 && region.x1 < WIDTH * 3 / 4 && region.y0 > HEIGHT / 2,
+        "{region:?}"
+    );
+    assert!(region.area() < WIDTH * HEIGHT / 12, "{region:?}");
+    let fast = format!("<speak><prosody rate=\"x-fast\">{TEXT}</prosody></speak>");
+    let mut failures = Vec::new();
+    for (name, input) in [
+        ("neutral", vec![TEXT]),
+        ("fast", vec![fast.as_str(), "--input", "ssml"]),
+    ] {
+        let track = record(name, &input, &region);
+        // The mouth is shut before speech and opens wide while speaking.
+        let rest = track.open[0];
+        let widest = track.open.iter().cloned().fold(0.0, f64::max);
+        assert!(
+            widest > rest + 20.0,
+            "{name}: the mouth never opens in the pixels ({rest} → {widest} of {} pixels)",
+            region.area()
+        );
+        let sync = track.sync();
+        eprintln!(
+            "{name}: {} frames, open-mouth pixels {rest}..{widest}; lag {:+.0} ms, r {:.2}",
+            track.open.len(),
+            sync.lag_ms,
+            sync.r
+        );
+        if sync.lag_ms.abs() > 20.0 || sync.r < 0.3 {
+            failures.push(format!(
+                "{name}: the mouth in the pixels is {:+.0} ms off the sound (r {:.2})",
+                sync.lag_ms, sync.r
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
