@@ -52,7 +52,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let base = FaceControls::neutral();
     let mut text = std::fs::read_to_string(FILE)?;
     if text != BUILTIN_VISEMES {
-        eprintln!("note: {FILE} changed since this example was built; measuring the built-in table");
+        eprintln!(
+            "note: {FILE} changed since this example was built; measuring the built-in table"
+        );
     }
     println!(
         "{:<10} {:<40} {:>6} {:>8} {:>8} {:>8} {:>8}",

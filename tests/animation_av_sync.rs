@@ -118,7 +118,9 @@ fn the_jaw_control_leads_the_audio_envelope_by_the_jaws_response_time() {
         ("Nobody came to see the old man in the tower.", "sadness"),
     ] {
         let (lag, r) = best_lag_ms(text, emotion);
-        eprintln!("{text:?} ({emotion}): lag {lag} ms (the jaw's lead {lead} ms), correlation {r:.2}");
+        eprintln!(
+            "{text:?} ({emotion}): lag {lag} ms (the jaw's lead {lead} ms), correlation {r:.2}"
+        );
         assert!(
             r > 0.4,
             "{text:?}: mouth and sound hardly correlate ({r:.2})"

@@ -377,7 +377,11 @@ impl Published {
         dt: Duration,
         nodes: &mut Vec<Vec3>,
     ) -> (FaceControls, f32) {
-        let alpha = if dt.is_zero() { 1.0 } else { self.alpha_at(now) };
+        let alpha = if dt.is_zero() {
+            1.0
+        } else {
+            self.alpha_at(now)
+        };
         nodes.clear();
         let (a, b) = (&self.previous.nodes, &self.current.nodes);
         if a.len() == b.len() {
@@ -881,7 +885,10 @@ impl Worker {
                 // This step runs for the clock's (done + 1)·dt and ends at (done + 2)·dt: the
                 // moment its state stands for, and the one its controls are taken at.
                 let represents = at(done + 2);
-                if speech.as_ref().is_some_and(|sp| sp.over(sp.time_ms(represents))) {
+                if speech
+                    .as_ref()
+                    .is_some_and(|sp| sp.over(sp.time_ms(represents)))
+                {
                     speech = None;
                     easing.jump(&current.face);
                 }
@@ -987,7 +994,9 @@ mod tests {
         assert!((a - 0.4).abs() < 1e-5);
         assert!((nodes[0].x - 0.4).abs() < 1e-5);
         assert!((c[Control::JawOpen] - 0.4).abs() < 1e-5);
-        let heard = p.speech_ms_at(Duration::from_millis(110)).expect("speaking");
+        let heard = p
+            .speech_ms_at(Duration::from_millis(110))
+            .expect("speaking");
         assert!((heard - 50.0).abs() < 1e-9, "{heard}");
         // A late thread: the newest state holds.
         let (_, a) = p.interpolate(Duration::from_millis(500), dt, &mut nodes);

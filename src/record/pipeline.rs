@@ -546,7 +546,10 @@ pub fn render_plan(
             cur = nxt.clone();
             blush_cur = blush_nxt;
             let t = k as f64 * step_ms;
-            sim.step(&mut nxt, &plan.sim_controls_at(t + step_ms, settings.settle_s));
+            sim.step(
+                &mut nxt,
+                &plan.sim_controls_at(t + step_ms, settings.settle_s),
+            );
             blush_nxt = blush.update(
                 plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
                 SIM_STEP_S as f32,

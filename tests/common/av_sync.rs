@@ -153,7 +153,9 @@ impl MouthRegion {
         let camera = Camera::framing(&mesh, preset, &look.cameras);
         let vp = camera.view_projection(width as f32 / height as f32);
         let project = |name: &str| {
-            let p = head.landmark(name).unwrap_or_else(|| panic!("landmark {name}"));
+            let p = head
+                .landmark(name)
+                .unwrap_or_else(|| panic!("landmark {name}"));
             let c = vp * p.extend(1.0);
             let ndc = c.truncate() / c.w;
             (
