@@ -348,17 +348,22 @@ impl Published {
     /// `now` lies between the two states' times, clamped to them (a late thread shows its
     /// newest state until the next one comes).
     pub fn alpha_at(&self, now: Duration) -> f32 {
+        self.fraction_at(now) as f32
+    }
+
+    /// [`Published::alpha_at`] in full precision.
+    fn fraction_at(&self, now: Duration) -> f64 {
         let (a, b) = (self.previous.time, self.current.time);
         if self.current.step == self.previous.step || b <= a {
             return 1.0;
         }
-        (now.saturating_sub(a).as_secs_f64() / (b - a).as_secs_f64()).clamp(0.0, 1.0) as f32
+        (now.saturating_sub(a).as_secs_f64() / (b - a).as_secs_f64()).clamp(0.0, 1.0)
     }
 
     /// The utterance's time-line position the face drawn at `now` shows, ms (None out of
     /// speech).
     pub fn speech_ms_at(&self, now: Duration) -> Option<f64> {
-        let alpha = f64::from(self.alpha_at(now));
+        let alpha = self.fraction_at(now);
         match (self.previous.speech_ms, self.current.speech_ms) {
             (Some(a), Some(b)) => Some(a + (b - a) * alpha),
             (None, b) => b,
