@@ -245,7 +245,17 @@ fn tidy_piece(piece: &str) -> String {
 /// (`lights[1].intensity`), and the first colour (a key ending in `_srgb`) that is not three
 /// components between 0 and 1: what every TOML file a user may give is checked for, besides
 /// its own rules.
-pub fn check_toml_numbers(value: &toml::Value) -> Result<(), String> {
+pub fn check_toml_numbers(value: &toml::Value) -> Result<(), BadTomlValue> {
+    first_bad_number(value).map_err(BadTomlValue)
+}
+
+/// A number or colour in a TOML file that cannot be used, named by its key path (what
+/// [`check_toml_numbers`] finds).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct BadTomlValue(pub String);
+
+fn first_bad_number(value: &toml::Value) -> Result<(), String> {
     let mut stack: Vec<(String, &toml::Value)> = vec![(String::new(), value)];
     while let Some((path, v)) = stack.pop() {
         match v {
@@ -351,10 +361,10 @@ mod tests {
         let v = |s: &str| toml::from_str::<toml::Value>(s).expect("toml");
         assert!(check_toml_numbers(&v("a = 1.5\nb_srgb = [0.1, 0.2, 1]")).is_ok());
         let e = check_toml_numbers(&v("[x]\ny = [1.0, nan]")).expect_err("nan");
-        assert_eq!(e, "x.y[1] is NaN, not a finite number");
+        assert_eq!(e.0, "x.y[1] is NaN, not a finite number");
         let e = check_toml_numbers(&v("[skin]\nbase_srgb = [0.5, -0.1, 0.2]")).expect_err("neg");
         assert!(
-            e.starts_with("skin.base_srgb must be") && e.contains("-0.1"),
+            e.0.starts_with("skin.base_srgb must be") && e.0.contains("-0.1"),
             "{e}"
         );
         assert!(check_toml_numbers(&v("c_srgb = [0.5, 0.5]")).is_err());

@@ -45,15 +45,15 @@ fn check_document(doc: &Document) -> Result<(), TestCaseError> {
             prop_assert!(t.hz.is_finite() && t.percent.is_finite(), "{t:?}");
         }
     }
-    // A document nested near the limit (deep SSML prosody) may be too deep as MaryXML, whose
-    // phrase, word, syllable and phone levels come below it: refused by name, or written so
-    // that it reads back.
-    let xml = match maryxml::write(doc) {
-        Ok(xml) => xml,
+    let xml = maryxml::write(doc).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    // A document nested near the limit (SSML prosody ~250 deep) is written with its phrase,
+    // word, syllable and phone levels below that, deeper than markup is read: reading it back
+    // is refused by name (RELIABILITY.md); anything else reads back.
+    let back = match maryxml::read(&xml) {
+        Ok(back) => back,
         Err(e) if e.to_string().contains("nested more than 256 deep") => return Ok(()),
-        Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        Err(e) => return Err(TestCaseError::fail(format!("{e}\n{xml}"))),
     };
-    let back = maryxml::read(&xml).map_err(|e| TestCaseError::fail(format!("{e}\n{xml}")))?;
     prop_assert_eq!(back.segments().len(), segments.len());
     // The budget admits the speech or names its limit; it never panics.
     let _ = SpeechBudget::default().admit(&segments);

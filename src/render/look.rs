@@ -409,9 +409,9 @@ impl Look {
             file: file.to_string(),
             message: e.to_string(),
         })?;
-        crate::limits::check_toml_numbers(&value).map_err(|message| RenderError::BadLook {
+        crate::limits::check_toml_numbers(&value).map_err(|bad| RenderError::BadLook {
             file: file.to_string(),
-            message,
+            message: bad.to_string(),
         })?;
         let look: Look = toml::from_str(text).map_err(|e| RenderError::BadLook {
             file: file.to_string(),

@@ -37,9 +37,9 @@ use super::error::SpeechError;
 use super::phone::Phone;
 use super::pronounce::G2pMethod;
 use super::segment::F0Target;
-use super::settings::{fmt_num, ProsodyAttrs};
+use super::settings::{fmt_num, round2, ProsodyAttrs, SettingError};
 use super::xml::{self, Element};
-use crate::limits::{MAX_NESTING_DEPTH, MAX_SEGMENT_MS};
+use crate::limits::MAX_SEGMENT_MS;
 use quick_xml::events::attributes::Attribute;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::name::QName;
@@ -99,10 +99,8 @@ fn fmt_f0(f0: &[F0Target]) -> String {
 struct Out {
     w: Writer<Vec<u8>>,
     t: f64,
-    /// The first value that could not be written (not finite, or nested too deep).
+    /// The first value that could not be written (not finite).
     error: Option<SpeechError>,
-    /// Elements open now.
-    depth: usize,
 }
 
 /// Escapes an attribute value for double quotes: only `&`, `<` and `"` (so SAMPA's `'` stays
@@ -126,34 +124,16 @@ fn element<'a>(name: &'a str, attrs: &[(&str, String)]) -> BytesStart<'a> {
 
 impl Out {
     fn start(&mut self, name: &str, attrs: &[(&str, String)]) {
-        self.depth += 1;
-        self.check_depth();
         // Writing into a Vec cannot fail.
         let _ = self.w.write_event(Event::Start(element(name, attrs)));
     }
 
     fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
-        self.depth += 1;
-        self.check_depth();
-        self.depth -= 1;
         let _ = self.w.write_event(Event::Empty(element(name, attrs)));
     }
 
     fn end(&mut self, name: &str) {
-        self.depth = self.depth.saturating_sub(1);
         let _ = self.w.write_event(Event::End(BytesEnd::new(name)));
-    }
-
-    /// A document whose MaryXML would be nested deeper than any markup is read (its phrase,
-    /// word, syllable and phone levels below deeply nested prosody from SSML, say) is refused:
-    /// what this writer writes, its reader reads.
-    fn check_depth(&mut self) {
-        if self.depth > MAX_NESTING_DEPTH && self.error.is_none() {
-            self.error = Some(SpeechError::Limit(format!(
-                "the document would be nested more than {MAX_NESTING_DEPTH} deep as MaryXML, \
-                 the limit of markup; nest fewer prosody elements"
-            )));
-        }
     }
 
     fn text(&mut self, s: &str) {
@@ -278,7 +258,6 @@ pub fn write(doc: &Document) -> Result<String, SpeechError> {
         w: Writer::new_with_indent(Vec::new(), b' ', 1),
         t: 0.0,
         error: None,
-        depth: 0,
     };
     let _ = out
         .w
@@ -486,7 +465,9 @@ fn duration_attr(e: &Element, what: &str, v: &str) -> Result<f64, SpeechError> {
             ),
         ));
     }
-    Ok(d)
+    // Kept to the two decimals MaryXML writes, so that a document read, written and read
+    // again has the same segments (a 1e-320 ms pause would otherwise be written as `0`).
+    Ok(round2(d))
 }
 
 fn sampa_phone(s: &str) -> Option<Phone> {
@@ -572,11 +553,13 @@ impl Reader {
             if k.starts_with("xmlns") {
                 continue;
             }
-            if let Err(m) = a.set(k, v) {
-                if m.starts_with("unknown prosody attribute") {
+            match a.set(k, v) {
+                Ok(()) => {}
+                Err(m @ SettingError::Unknown { .. }) => {
                     self.warnings
                         .push(format!("{m} at {} is ignored", e.position));
-                } else {
+                }
+                Err(m) => {
                     return Err(err(
                         e,
                         format!("prosody {k}=\"{}\": {m}", crate::limits::quote(v)),

@@ -157,6 +157,28 @@ pub fn fmt_num(x: f64) -> String {
     s.to_string()
 }
 
+/// Why a prosody setting or a markup value cannot be used ([`ProsodyAttrs::set`],
+/// [`ProsodyAttrs::check`], an SSML break's time).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SettingError {
+    /// No setting has this name (readers warn and go on).
+    #[error("unknown prosody attribute `{}`", crate::limits::quote(.name))]
+    Unknown {
+        /// The name given.
+        name: String,
+    },
+    /// The value is unreadable or out of its range; the message says which and why.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl From<String> for SettingError {
+    /// A message of what is wrong with a value.
+    fn from(message: String) -> Self {
+        SettingError::Invalid(message)
+    }
+}
+
 /// A signed number (`+15`, `-3`, `+0`).
 pub fn fmt_signed(x: f64) -> String {
     let s = fmt_num(x);
@@ -277,7 +299,11 @@ impl ProsodyAttrs {
     /// Checks every number against its range ([`PERCENT_RANGE`], [`MAX_SEMITONES`],
     /// [`MAX_HZ`], volume 0-100 or a delta of ±100): what `set`, the SSML reader and the
     /// emotion rules give is checked here, after their unit arithmetic.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), SettingError> {
+        self.check_ranges().map_err(SettingError::Invalid)
+    }
+
+    fn check_ranges(&self) -> Result<(), String> {
         if let Some((name, v)) = self.first_non_finite() {
             return Err(format!("`{name}` is {}, not a finite number", compact(v)));
         }
@@ -431,7 +457,12 @@ impl ProsodyAttrs {
     }
 
     /// Sets an attribute from its MaryXML name and value. Unknown names are an error.
-    pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), SettingError> {
+        self.set_value(name, value)?;
+        self.check()
+    }
+
+    fn set_value(&mut self, name: &str, value: &str) -> Result<(), SettingError> {
         let v = value.trim();
         match name {
             "emotion" => {
@@ -440,15 +471,19 @@ impl ProsodyAttrs {
                     .map_err(|e: crate::emotion::EmotionError| e.to_string())?;
                 match spec {
                     crate::emotion::EmotionSpec::Cartesian(p) => self.emotion = Some(p),
-                    _ => return Err(format!("`emotion` takes `a=…,e=…,p=…`, got `{value}`")),
+                    _ => {
+                        return Err(SettingError::Invalid(format!(
+                            "`emotion` takes `a=…,e=…,p=…`, got `{value}`"
+                        )))
+                    }
                 }
             }
             "pitch" => {
                 self.pitch = Some(if let Some(n) = v.strip_suffix('%') {
                     if !is_signed(n) {
-                        return Err(format!(
+                        return Err(SettingError::Invalid(format!(
                             "`pitch` percentages are signed (`+15%`), got `{value}`"
-                        ));
+                        )));
                     }
                     PitchValue::Percent(parse_num(n)?)
                 } else if let Some(n) = v.strip_suffix("st") {
@@ -458,7 +493,9 @@ impl ProsodyAttrs {
                 } else {
                     let hz = parse_num(v.trim_end_matches("Hz"))?;
                     if hz <= 0.0 {
-                        return Err(format!("`pitch` must be positive, got `{value}`"));
+                        return Err(SettingError::Invalid(format!(
+                            "`pitch` must be positive, got `{value}`"
+                        )));
                     }
                     PitchValue::Hz(hz)
                 })
@@ -466,9 +503,9 @@ impl ProsodyAttrs {
             "range" => {
                 self.range = Some(if let Some(n) = v.strip_suffix('%') {
                     if !is_signed(n) {
-                        return Err(format!(
+                        return Err(SettingError::Invalid(format!(
                             "`range` percentages are signed (`+25%`), got `{value}`"
-                        ));
+                        )));
                     }
                     RangeValue::Percent(parse_num(n)?)
                 } else if let Some(n) = v.strip_suffix("st") {
@@ -502,9 +539,9 @@ impl ProsodyAttrs {
                     "falling" => AccentShape::Falling,
                     "alternating" => AccentShape::Alternating,
                     _ => {
-                        return Err(format!(
+                        return Err(SettingError::Invalid(format!(
                         "`preferred-accent-shape` is rising, falling or alternating, got `{value}`"
-                    ))
+                    )))
                     }
                 })
             }
@@ -513,9 +550,9 @@ impl ProsodyAttrs {
                     "high" => BoundaryType::High,
                     "low" => BoundaryType::Low,
                     _ => {
-                        return Err(format!(
+                        return Err(SettingError::Invalid(format!(
                             "`preferred-boundary-type` is high or low, got `{value}`"
-                        ))
+                        )))
                     }
                 })
             }
@@ -531,7 +568,9 @@ impl ProsodyAttrs {
                         } else {
                             let x = parse_num(v)?;
                             if !(0.0..=100.0).contains(&x) {
-                                return Err(format!("`volume` lies in 0-100, got `{value}`"));
+                                return Err(SettingError::Invalid(format!(
+                                    "`volume` lies in 0-100, got `{value}`"
+                                )));
                             }
                             VolumeValue::Absolute(x)
                         }
@@ -539,13 +578,12 @@ impl ProsodyAttrs {
                 })
             }
             other => {
-                return Err(format!(
-                    "unknown prosody attribute `{}`",
-                    crate::limits::quote(other)
-                ))
+                return Err(SettingError::Unknown {
+                    name: other.to_string(),
+                })
             }
         }
-        self.check()
+        Ok(())
     }
 
     /// The attributes as MaryXML writes them, in a fixed order.
@@ -1019,7 +1057,7 @@ mod tests {
             ("pitch", "-5", ""),
         ] {
             match a.set(k, v) {
-                Err(e) => assert!(e.contains(needle), "{k}={v}: {e}"),
+                Err(e) => assert!(e.to_string().contains(needle), "{k}={v}: {e}"),
                 Ok(()) => assert!(needle.is_empty(), "{k}={v} accepted"),
             }
         }

@@ -25,7 +25,7 @@ use super::{Context, Markup, Piece};
 use crate::emotion::Lexicon;
 use crate::speech::emotion_prosody::EmotionRules;
 use crate::speech::error::SpeechError;
-use crate::speech::settings::{PitchValue, ProsodyAttrs, RangeValue, VolumeValue};
+use crate::speech::settings::{PitchValue, ProsodyAttrs, RangeValue, SettingError, VolumeValue};
 use crate::speech::xml::{self, Element, Node};
 use std::sync::Arc;
 
@@ -139,7 +139,7 @@ impl Walker<'_> {
             }
             "break" => {
                 let time_ms = match e.attr("time") {
-                    Some(t) => Some(parse_time(t).map_err(|m| err(e, m))?),
+                    Some(t) => Some(parse_time(t).map_err(|m| err(e, m.to_string()))?),
                     None => None,
                 };
                 let breakindex = match e.attr("strength") {
@@ -305,7 +305,7 @@ impl Walker<'_> {
 }
 
 /// An SSML time (`300ms`, `1.5s`).
-pub fn parse_time(t: &str) -> Result<f64, String> {
+pub fn parse_time(t: &str) -> Result<f64, SettingError> {
     let t = t.trim();
     let shown = crate::limits::quote(t);
     let (num, scale) = if let Some(n) = t.strip_suffix("ms") {
@@ -313,14 +313,14 @@ pub fn parse_time(t: &str) -> Result<f64, String> {
     } else if let Some(n) = t.strip_suffix('s') {
         (n, 1000.0)
     } else {
-        return Err(format!("time `{shown}` needs a unit, `ms` or `s`"));
+        return Err(format!("time `{shown}` needs a unit, `ms` or `s`").into());
     };
     let v: f64 = num
         .trim()
         .parse()
         .map_err(|_| format!("time `{shown}` is not a number of ms or s"))?;
     if !v.is_finite() || v < 0.0 {
-        return Err(format!("time `{shown}` must be a non-negative duration"));
+        return Err(format!("time `{shown}` must be a non-negative duration").into());
     }
     // Whole milliseconds, as MaryXML writes them; longer than a minute is surely a mistake,
     // so it is capped.
