@@ -167,7 +167,9 @@ proptest! {
         let words = if which == 3 { "<t>Hello</t><t>there</t>" } else { "Hello there." };
         let input = format!("{head}{}{words}{}{tail}", open.repeat(depth), close.repeat(depth));
         let outcome = process(&input, format, &EmotionPoint::NEUTRAL, &voice());
-        let total_depth = depth + if which == 3 { 3 } else { 1 };
+        // Levels besides the repeated one: `speak` (the text is no element), or MaryXML's
+        // `maryxml`, `p`, `s` and the words' `t`.
+        let total_depth = depth + if which == 3 { 4 } else { 1 };
         if total_depth > talking_head::limits::MAX_NESTING_DEPTH {
             let e = outcome.expect_err("too deep").to_string();
             prop_assert!(e.contains("nested more than 256 deep"), "{}", e);
