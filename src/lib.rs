@@ -11,7 +11,8 @@
 //!   recording to our own voice speaking the transcript; the face then speaks the recording.
 //! - [`animation`]: MaryXML → time-line of face controls: Cohen-Massaro lip sync, nonverbal
 //!   behaviour, the emotion track, audio-clocked playback.
-//! - [`app`]: the desktop app: the window, the simulation thread, the face's paint callback.
+//! - `app`: the desktop app: the window, the simulation thread, the face's paint callback
+//!   (with the default feature `app`).
 //! - [`audio`]: playback through rodio (or a mock device), WAV files, the playback clock.
 //! - [`controls`]: the face's control vocabulary (muscle inventory, jaw, eyes, lids, head,
 //!   tongue), shared by everything that moves the face.
@@ -25,7 +26,13 @@
 //!   EmotionML → MaryXML with Schröder's prosody rules), its phone set and segment plan, and the voices
 //!   (diphone over the Festvox databases, and our own formant synthesizer).
 //! - [`text`]: small string helpers (lookup keys, edit distance).
-//! - [`ui`]: egui widgets: the emotion disc and the emotion and expert panels.
+//! - `ui`: egui widgets: the emotion disc and the emotion and expert panels (feature `app`).
+//!
+//! The window and everything only it needs (eframe, egui, the file dialog, playback on the
+//! audio device through rodio) are behind the default Cargo feature `app`. Library users who
+//! want the speech front end, the simulation, the renderer or offline recording alone depend
+//! on the crate with `default-features = false`; [`audio::Output::open_default`] then says
+//! that the build has no audio device, and WAV output and the mock device still work.
 //!
 //! ```
 //! use talking_head::emotion::{BlendRule, EmotionModel};
@@ -37,6 +44,7 @@
 
 pub mod align;
 pub mod animation;
+#[cfg(feature = "app")]
 pub mod app;
 pub mod audio;
 pub mod controls;
@@ -47,4 +55,5 @@ pub mod record;
 pub mod render;
 pub mod speech;
 pub mod text;
+#[cfg(feature = "app")]
 pub mod ui;

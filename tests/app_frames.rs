@@ -2,6 +2,7 @@
 //! paint callback, on whatever adapter wgpu finds: Mesa's lavapipe on CI) with the simulation
 //! thread on a mock clock, and frames run the way eframe runs them: when the delay the last
 //! frame asked for has passed, or at once on input.
+#![cfg(feature = "app")]
 
 use std::sync::Arc;
 use std::time::Duration;

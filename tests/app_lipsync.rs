@@ -5,6 +5,7 @@
 //! would draw (interpolated at its clock's now, as `window.rs` does) stands for a time on the
 //! utterance's time-line within 20 ms of the sample heard then. Also with the real clock and
 //! the audio module's own mock device (`Output::mock_with_latency`), bounded loosely.
+#![cfg(feature = "app")]
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -4,6 +4,7 @@
 //! Needs `xvfb-run` (Debian `xvfb xauth`; `scripts/deps.sh test` installs them). Regenerate the
 //! stored image after a deliberate change of the window with
 //! `TALKING_HEAD_BLESS=1 cargo test --release --test app_screenshot`.
+#![cfg(feature = "app")]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -1,6 +1,7 @@
 //! The simulation thread keeps its 40 Hz schedule whatever the UI does: a mock clock checks the
 //! schedule step by step while the "UI" holds its snapshot or floods the command channel; a
 //! bounded real-time run checks it on the real clock while another thread keeps a core busy.
+#![cfg(feature = "app")]
 
 use glam::Vec3;
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -13,6 +13,7 @@
 //! the heap (counted by a counting global allocator) does not grow after warm-up; and at
 //! shutdown every worker thread (sim, tts, record, audio) has ended. The figures are printed
 //! (`-- --nocapture`) and recorded in RELIABILITY.md.
+#![cfg(feature = "app")]
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;

@@ -1,5 +1,6 @@
 //! The whole app window driven through egui_kittest (no GPU: the face area says so), with the
 //! simulation thread on a mock clock: what the user does in the panels reaches the face.
+#![cfg(feature = "app")]
 
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT, Queryable};

@@ -1,5 +1,6 @@
 //! The emotion disc and panels driven through egui_kittest, as a user would: clicks, typing,
 //! reading the sliders.
+#![cfg(feature = "app")]
 
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT, Queryable};

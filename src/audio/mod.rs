@@ -7,7 +7,9 @@
 //! [`ring::PlaybackClock`] (an atomic count of the samples played) that any thread can read.
 //!
 //! - [`Output::open_default`] opens the default device (rodio). Without one it returns
-//!   [`AudioError::NoDevice`], and the caller can still write a WAV file.
+//!   [`AudioError::NoDevice`], and the caller can still write a WAV file. A build without the
+//!   `app` feature has no device backend (no rodio): there it always returns `NoDevice`,
+//!   saying so.
 //! - [`Output::mock`] consumes the stream on its own thread at real-time pace (or as fast as
 //!   possible) and records what it played and when the first sample came, for tests and
 //!   benchmarks on machines with no sound card.
@@ -182,6 +184,11 @@ pub struct OutputTiming {
     pub source: &'static str,
 }
 
+/// Why a build without the `app` feature has no audio device.
+#[cfg(not(feature = "app"))]
+pub const NO_DEVICE_BACKEND: &str =
+    "this build has no audio device support (built without the `app` feature)";
+
 /// The block assumed for a device that does not say (rodio aims at 50 ms buffers).
 pub const DEFAULT_DEVICE_BLOCK: Duration = Duration::from_millis(50);
 
@@ -189,6 +196,7 @@ pub const DEFAULT_DEVICE_BLOCK: Duration = Duration::from_millis(50);
 const MOCK_BLOCK: Duration = Duration::from_millis(10);
 
 enum Backend {
+    #[cfg(feature = "app")]
     Device(rodio::MixerDeviceSink),
     Mock {
         thread: std::thread::JoinHandle<()>,
@@ -209,6 +217,7 @@ pub struct Output {
 }
 
 /// The rodio source that plays a [`StreamReader`]: each sample is one lock-free pull.
+#[cfg(feature = "app")]
 struct RingSource {
     reader: StreamReader,
     rate: rodio::SampleRate,
@@ -216,6 +225,7 @@ struct RingSource {
     lost: Arc<AtomicBool>,
 }
 
+#[cfg(feature = "app")]
 impl Iterator for RingSource {
     type Item = rodio::Sample;
 
@@ -236,6 +246,7 @@ impl Iterator for RingSource {
     }
 }
 
+#[cfg(feature = "app")]
 impl rodio::Source for RingSource {
     fn current_span_len(&self) -> Option<usize> {
         None
@@ -257,6 +268,7 @@ impl rodio::Source for RingSource {
 impl Output {
     /// Opens the default output device for a stream at `sample_rate`, with a queue of
     /// `capacity` samples; returns the output and the writer to feed it.
+    #[cfg(feature = "app")]
     pub fn open_default(
         sample_rate: u32,
         capacity: usize,
@@ -288,6 +300,19 @@ impl Output {
             },
             writer,
         ))
+    }
+
+    /// The default output device, in a build without the `app` feature: there is no device
+    /// backend, which [`AudioError::NoDevice`] says (WAV output and the mock device work).
+    #[cfg(not(feature = "app"))]
+    pub fn open_default(
+        sample_rate: u32,
+        _capacity: usize,
+    ) -> Result<(Output, StreamWriter), AudioError> {
+        if sample_rate == 0 {
+            return Err(AudioError::BadRate(sample_rate));
+        }
+        Err(AudioError::NoDevice(NO_DEVICE_BACKEND.to_string()))
     }
 
     /// A mock device consuming the stream on its own thread at the given pace. (Unlike a
@@ -443,7 +468,9 @@ impl Output {
                 .ok()
                 .and_then(|l| l.first_sample_at)
                 .map(|t| t.duration_since(self.started)),
-            Backend::Device(_) | Backend::Closed => None,
+            #[cfg(feature = "app")]
+            Backend::Device(_) => None,
+            Backend::Closed => None,
         }
     }
 
@@ -455,6 +482,7 @@ impl Output {
         }
         let backend = std::mem::replace(&mut self.backend, Backend::Closed);
         match backend {
+            #[cfg(feature = "app")]
             Backend::Device(sink) => {
                 // Let the device's own buffer drain before closing it.
                 if !self.device_lost() {
@@ -483,6 +511,7 @@ impl Drop for Output {
 /// The timing of a rodio device from the configuration it reports: its buffer is the block,
 /// and a sample is heard after the buffer it came in and the one before it (the device plays
 /// one buffer while the next is filled).
+#[cfg(feature = "app")]
 fn device_timing(config: &rodio::stream::DeviceSinkConfig) -> OutputTiming {
     let rate = config.sample_rate().get();
     match config.buffer_size() {

@@ -1,10 +1,10 @@
 //! `talking-head app` (and `talking-head` alone): the desktop app.
 
 use std::path::PathBuf;
-use talking_head::app::{AppError, AppOptions};
 
 /// Arguments of `talking-head app`.
 #[derive(Debug, Default, clap::Args)]
+#[cfg_attr(not(feature = "app"), allow(dead_code))]
 pub struct Args {
     /// Inner window size in points, WIDTHxHEIGHT (default 1280x720).
     #[arg(long, value_name = "WxH")]
@@ -23,6 +23,7 @@ pub struct Args {
 }
 
 /// Parses `WIDTHxHEIGHT` in points.
+#[cfg(feature = "app")]
 fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
     let (w, h) = super::parse_size(s, "1280x720")?;
     if !(640..=8192).contains(&w) || !(400..=8192).contains(&h) {
@@ -31,7 +32,20 @@ fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
     Ok([w as f32, h as f32])
 }
 
+/// A build without the `app` feature has no window: it says so and names what does work.
+#[cfg(not(feature = "app"))]
+pub fn run(_args: Args) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "this build has no desktop app (it was built without the `app` feature; rebuild with \
+         default features for the window). The command-line tools work: talking-head \
+         expression, emotions, head, maryxml, say --wav, animate, simulate, render, record, \
+         align (talking-head --help)"
+    )
+}
+
+#[cfg(feature = "app")]
 pub fn run(args: Args) -> anyhow::Result<()> {
+    use talking_head::app::{AppError, AppOptions};
     let size = args.size.as_deref().map(parse_size).transpose()?;
     let quality = match args.quality.as_deref() {
         Some(q) => {
