@@ -15,6 +15,9 @@ echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets --quiet -- -D warnings
 echo "== without the app feature: cargo clippy --no-default-features --all-targets -- -D warnings"
 cargo clippy --no-default-features --all-targets --quiet -- -D warnings
+echo "== the library and program as dependents build them (no test fixtures): cargo clippy --lib --bins"
+cargo clippy --lib --bins --quiet -- -D warnings
+cargo clippy --no-default-features --lib --bins --quiet -- -D warnings
 echo "== without the app feature, no window or audio device crates"
 tree=$(cargo tree --no-default-features -e normal --prefix none)
 if grep -E "^(eframe|egui|egui-wgpu|rodio|rfd|cpal|winit) " <<<"$tree"; then

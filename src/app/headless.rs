@@ -1,6 +1,7 @@
 //! The whole app window drawn without a window: egui's frame, the face's paint callback and
 //! egui-wgpu's renderer into an offscreen colour and depth target, the way eframe draws into its
-//! surface. Benchmarks time it and tests count its frames; nothing is presented.
+//! surface. Benchmarks time it and tests count its frames; nothing is presented. A test fixture
+//! (feature `test-support`).
 //!
 //! ```no_run
 //! use std::sync::Arc;

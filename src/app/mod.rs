@@ -21,6 +21,7 @@
 //! ```
 
 pub mod face_view;
+#[cfg(feature = "test-support")]
 pub mod headless;
 pub mod quality;
 pub mod record;

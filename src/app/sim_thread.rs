@@ -52,7 +52,7 @@ use crate::emotion::bodily::{BreathingRules, LiveBreathing};
 use glam::Vec3;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use triple_buffer::{triple_buffer, Input, Output};
 
@@ -100,13 +100,15 @@ impl Clock for RealClock {
 }
 
 /// A clock that only moves when told to ([`MockClock::advance`]), for tests: a sleeping thread
-/// wakes when the time it waits for has come.
+/// wakes when the time it waits for has come. A test fixture (feature `test-support`).
+#[cfg(any(test, feature = "test-support"))]
 #[derive(Debug, Default)]
 pub struct MockClock {
-    now: Mutex<Duration>,
-    moved: Condvar,
+    now: std::sync::Mutex<Duration>,
+    moved: std::sync::Condvar,
 }
 
+#[cfg(any(test, feature = "test-support"))]
 impl MockClock {
     /// A mock clock at time zero.
     pub fn new() -> Self {
@@ -122,6 +124,7 @@ impl MockClock {
     }
 }
 
+#[cfg(any(test, feature = "test-support"))]
 impl Clock for MockClock {
     fn now(&self) -> Duration {
         self.now.lock().map(|n| *n).unwrap_or_default()

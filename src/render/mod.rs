@@ -49,6 +49,7 @@ mod look;
 mod normals;
 mod offscreen;
 mod pipelines;
+#[cfg(any(test, feature = "test-support"))]
 mod procedural;
 pub mod quality;
 mod renderer;
@@ -64,6 +65,7 @@ pub use look::{
 };
 pub use normals::VertexNormals;
 pub use offscreen::{image_difference, ImageDifference, OffscreenTarget};
+#[cfg(any(test, feature = "test-support"))]
 pub use procedural::{procedural_head, procedural_muscles, ProceduralPose};
 pub use quality::{
     is_software_adapter, QualityChoice, QualityLook, QualityTier, ShadowTechnique, Upscale,

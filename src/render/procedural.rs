@@ -1,4 +1,4 @@
-//! A procedural stand-in head for tests and benchmarks: a shaped ellipsoid skin with nose,
+//! A procedural stand-in head for tests and benchmarks (a test fixture, feature `test-support`): a shaped ellipsoid skin with nose,
 //! brow ridge, lips, chin and eye sockets, two eyeballs, upper and lower teeth, a tongue, a
 //! skull split into cranium and mandible, and a few muscles.
 //!
