@@ -70,6 +70,26 @@ pub enum AppError {
     /// Data the app needs did not load.
     #[error("{0}")]
     Data(String),
+    /// The head did not build.
+    #[error(transparent)]
+    Head(#[from] crate::face::FaceError),
+    /// The renderer could not do its part (preparing the head, choosing a quality tier).
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    /// The simulation thread did not start.
+    #[error(transparent)]
+    Simulation(#[from] sim_thread::SimThreadError),
+    /// The operating system would not start a worker thread.
+    #[error("cannot start the {name} thread: {source}")]
+    ThreadStart {
+        /// The thread's name.
+        name: &'static str,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A worker thread stopped before it gave its result.
+    #[error("the {0} thread stopped")]
+    ThreadStopped(&'static str),
 }
 
 /// How to start the app.
@@ -130,10 +150,8 @@ impl FaceStepper for PhysicsStepper {
 /// What moves the skin on the simulation thread for a head: the mass-spring simulation; if its
 /// constants do not load, the head at rest (jaw, eyes and head still follow their controls)
 /// and the reason, which the app shows.
-pub fn face_stepper(head: &Arc<HeadModel>) -> Result<Box<dyn FaceStepper>, String> {
-    PhysicsStepper::new(head)
-        .map(|s| Box::new(s) as Box<dyn FaceStepper>)
-        .map_err(|e| e.to_string())
+pub fn face_stepper(head: &Arc<HeadModel>) -> Result<Box<dyn FaceStepper>, crate::face::FaceError> {
+    PhysicsStepper::new(head).map(|s| Box::new(s) as Box<dyn FaceStepper>)
 }
 
 /// The head at rest, for when the simulation cannot start.
@@ -307,7 +325,7 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
             }
             if let Err(e) = app.load_head_in_background(look) {
                 if let Ok(mut s) = setup_error2.lock() {
-                    *s = Some(e.clone());
+                    *s = Some(e.to_string());
                 }
                 return Err(e.into());
             }

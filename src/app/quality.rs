@@ -49,7 +49,7 @@ impl FaceQuality {
         settings: &RenderSettings,
         software: bool,
         now: Duration,
-    ) -> (FaceQuality, Option<String>) {
+    ) -> (FaceQuality, Option<crate::render::RenderError>) {
         let mut q = FaceQuality {
             look,
             choice: QualityChoice::Auto,
@@ -69,11 +69,12 @@ impl FaceQuality {
     }
 
     /// Takes a new choice at time `now` (auto starts the governor anew from the adapter's tier).
-    pub fn choose(&mut self, choice: QualityChoice, now: Duration) -> Result<(), String> {
-        let tier = self
-            .look
-            .resolve(&choice, self.software)
-            .map_err(|e| e.to_string())?;
+    pub fn choose(
+        &mut self,
+        choice: QualityChoice,
+        now: Duration,
+    ) -> Result<(), crate::render::RenderError> {
+        let tier = self.look.resolve(&choice, self.software)?;
         self.index = self.look.index(&tier.name).unwrap_or(0);
         self.governor = (choice == QualityChoice::Auto)
             .then(|| Governor::new(self.config, self.look.tiers.len(), self.index, now));

@@ -48,10 +48,8 @@ pub struct RenderSettings {
 
 impl RenderSettings {
     /// The quality asked for.
-    pub fn quality_choice(&self) -> Result<QualityChoice, String> {
-        self.quality
-            .parse()
-            .map_err(|e: crate::render::RenderError| e.to_string())
+    pub fn quality_choice(&self) -> Result<QualityChoice, crate::render::RenderError> {
+        self.quality.parse()
     }
 }
 

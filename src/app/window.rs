@@ -11,6 +11,7 @@ use super::record::{default_output_folder, next_output, RecordJob, RecordRequest
 use super::settings::Settings;
 use super::sim_thread::{Clock, FaceStepper, Published, SimCommand, SimConfig, SimThread};
 use super::speech::{default_audio, AudioOpener, Mood, SpeechJob, SpeechRequest, SpeechStatus};
+use super::AppError;
 use crate::controls::FaceControls;
 use crate::emotion::bodily::{BlushFollower, BodilySigns};
 use crate::emotion::{Blend, EmotionModel, EmotionPoint};
@@ -18,7 +19,7 @@ use crate::face::HeadModel;
 use crate::record::pipeline::RecordSettings;
 use crate::render::{
     face_adapter, Camera, CameraPreset, FrameState, HeadMesh, Look, PreparedHead, QualityChoice,
-    RegionTint, View, ViewMode,
+    RegionTint, RenderError, View, ViewMode,
 };
 use crate::speech::voice::{VoiceProsody, DEFAULT_VOICE};
 use crate::ui::{EmotionPanel, ExpertPanel};
@@ -44,10 +45,10 @@ pub struct LoadedHead {
 impl LoadedHead {
     /// Builds the built-in head and prepares it for the renderer with `look` (the slow part:
     /// light is baked by ray casting).
-    pub fn builtin(look: &Look) -> Result<LoadedHead, String> {
-        let model = Arc::new(HeadModel::builtin().map_err(|e| e.to_string())?);
+    pub fn builtin(look: &Look) -> Result<LoadedHead, AppError> {
+        let model = Arc::new(HeadModel::builtin()?);
         let mesh = face_adapter::head_mesh(&model);
-        let prepared = PreparedHead::new(&mesh, look).map_err(|e| e.to_string())?;
+        let prepared = PreparedHead::new(&mesh, look)?;
         Ok(LoadedHead {
             model,
             mesh,
@@ -58,7 +59,8 @@ impl LoadedHead {
 }
 
 /// Builds the thing that moves the skin for a head (or says why it cannot).
-pub type StepperFactory = Box<dyn Fn(&Arc<HeadModel>) -> Result<Box<dyn FaceStepper>, String>>;
+pub type StepperFactory =
+    Box<dyn Fn(&Arc<HeadModel>) -> Result<Box<dyn FaceStepper>, crate::face::FaceError>>;
 
 /// A screenshot the app takes of its whole window once the face has settled, then closes.
 #[derive(Debug, Clone)]
@@ -169,7 +171,7 @@ pub struct App {
     sim: Option<SimThread>,
     make_stepper: StepperFactory,
     head: Option<Arc<HeadModel>>,
-    loading: Option<Receiver<Result<LoadedHead, String>>>,
+    loading: Option<Receiver<Result<LoadedHead, AppError>>>,
     look: Option<Look>,
     head_mesh: Option<HeadMesh>,
     camera: Option<CameraControl>,
@@ -361,7 +363,7 @@ impl App {
     }
 
     /// Starts the simulation thread for `head` (the face is drawn once a renderer has it).
-    pub fn start_simulation(&mut self, head: Arc<HeadModel>) -> Result<(), String> {
+    pub fn start_simulation(&mut self, head: Arc<HeadModel>) -> Result<(), AppError> {
         let stepper = match (self.make_stepper)(&head) {
             Ok(s) => s,
             Err(e) => {
@@ -369,8 +371,7 @@ impl App {
                 super::rest_stepper(&head)
             }
         };
-        let mut sim = SimThread::spawn(stepper, Arc::clone(&self.clock), self.sim_config)
-            .map_err(|e| e.to_string())?;
+        let mut sim = SimThread::spawn(stepper, Arc::clone(&self.clock), self.sim_config)?;
         // The face breathes by the rules of `emotions/bodily.toml`, as in recordings.
         if let Some(signs) = &self.bodily {
             sim.send(SimCommand::Breathing(Some(Arc::new(
@@ -405,7 +406,7 @@ impl App {
 
     /// Chooses the quality: auto (the governor moves the tier with the frame time) or a tier,
     /// kept as chosen (what the status line's Quality choice does).
-    pub fn set_quality(&mut self, choice: QualityChoice) -> Result<(), String> {
+    pub fn set_quality(&mut self, choice: QualityChoice) -> Result<(), RenderError> {
         self.quality.choose(choice, self.clock.now())
     }
 
@@ -431,7 +432,7 @@ impl App {
     }
 
     /// Builds the head on a "head-load" thread, so the window opens at once.
-    pub fn load_head_in_background(&mut self, look: Look) -> Result<(), String> {
+    pub fn load_head_in_background(&mut self, look: Look) -> Result<(), AppError> {
         self.look = Some(look.clone());
         let (tx, rx) = std::sync::mpsc::sync_channel(1);
         std::thread::Builder::new()
@@ -439,7 +440,10 @@ impl App {
             .spawn(move || {
                 let _ = tx.send(LoadedHead::builtin(&look));
             })
-            .map_err(|e| format!("cannot start the head-load thread: {e}"))?;
+            .map_err(|source| AppError::ThreadStart {
+                name: "head-load",
+                source,
+            })?;
         self.loading = Some(rx);
         Ok(())
     }
@@ -744,7 +748,7 @@ impl App {
         let loaded = match rx.try_recv() {
             Ok(r) => r,
             Err(TryRecvError::Empty) => return,
-            Err(TryRecvError::Disconnected) => Err("the head-load thread stopped".to_string()),
+            Err(TryRecvError::Disconnected) => Err(AppError::ThreadStopped("head-load")),
         };
         self.loading = None;
         match loaded {
@@ -798,7 +802,7 @@ impl App {
             .map(|look| CameraControl::new(&loaded.mesh, look, CameraPreset::Front));
         self.head_mesh = Some(loaded.mesh);
         if let Err(e) = self.start_simulation(loaded.model) {
-            self.error(e);
+            self.error(e.to_string());
         }
     }
 
