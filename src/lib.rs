@@ -15,6 +15,7 @@
 //! - [`audio`]: playback through rodio (or a mock device), WAV files, the playback clock.
 //! - [`controls`]: the face's control vocabulary (muscle inventory, jaw, eyes, lids, head,
 //!   tongue), shared by everything that moves the face.
+//! - [`curves`]: the shared smooth ramps (the cubic smoothstep and the raised cosine).
 //! - [`emotion`]: the activation-evaluation-power space, emotion words, basic expressions and
 //!   the paper's blending (equations 10-14).
 //! - [`face`]: the anatomical head: skin, skull and mandible, eyes, teeth, tongue and muscles.
@@ -40,6 +41,7 @@ pub mod animation;
 pub mod app;
 pub mod audio;
 pub mod controls;
+pub mod curves;
 pub mod emotion;
 pub mod face;
 pub mod limits;

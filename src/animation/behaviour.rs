@@ -13,6 +13,7 @@ use super::emotion_track::EmotionTrack;
 use super::rng::SplitMix64;
 use super::utterance::Utterance;
 use super::AnimationError;
+use crate::curves::raised_cosine;
 use crate::emotion::EmotionPoint;
 use serde::Deserialize;
 use std::sync::{Arc, OnceLock};
@@ -196,17 +197,6 @@ impl BehaviourParams {
     }
 }
 
-/// Raised-cosine step from 0 (x ≤ 0) to 1 (x ≥ 1).
-pub fn smoothstep(x: f64) -> f64 {
-    if x <= 0.0 {
-        0.0
-    } else if x >= 1.0 {
-        1.0
-    } else {
-        0.5 * (1.0 - (std::f64::consts::PI * x).cos())
-    }
-}
-
 /// A pulse: rises from `onset` over `rise`, holds for `hold`, falls over `fall`; peak 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pulse {
@@ -230,11 +220,11 @@ impl Pulse {
         let shape = if x <= 0.0 {
             0.0
         } else if x < self.rise_ms {
-            smoothstep(x / self.rise_ms)
+            1.0 - raised_cosine(x, self.rise_ms)
         } else if x <= peak {
             1.0
         } else {
-            1.0 - smoothstep((x - peak) / self.fall_ms)
+            raised_cosine(x - peak, self.fall_ms)
         };
         self.amplitude * shape as f32
     }
@@ -456,7 +446,7 @@ impl Behaviour {
         self.forward
             .iter()
             .map(|&(a, b)| {
-                (smoothstep((t - (a - shift)) / shift) * (1.0 - smoothstep((t - b) / shift))) as f32
+                ((1.0 - raised_cosine(t - (a - shift), shift)) * raised_cosine(t - b, shift)) as f32
             })
             .fold(0.0, f32::max)
     }
@@ -475,7 +465,7 @@ impl Behaviour {
         let mut prev = (0.0f32, 0.0f32);
         for f in &self.fixations {
             let w = if f.at_ms.is_finite() {
-                smoothstep((t - f.at_ms) / shift) as f32
+                (1.0 - raised_cosine(t - f.at_ms, shift)) as f32
             } else {
                 1.0
             };

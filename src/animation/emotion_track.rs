@@ -22,8 +22,8 @@
 //! assert_eq!(track.point_at(1400.0), EmotionPoint::NEUTRAL);
 //! ```
 
-use super::behaviour::smoothstep;
 use crate::controls::{FaceControls, CONTROL_COUNT};
+use crate::curves::raised_cosine;
 use crate::emotion::{BlendRule, EmotionModel, EmotionPoint};
 use crate::speech::document::EmotionSpan;
 
@@ -103,7 +103,7 @@ impl EmotionTrack {
     fn weights(&self, t: f64) -> impl Iterator<Item = (f64, &Step)> + '_ {
         self.steps
             .iter()
-            .map(move |s| (smoothstep((t - s.start_ms) / s.length_ms), s))
+            .map(move |s| (1.0 - raised_cosine(t - s.start_ms, s.length_ms), s))
             .filter(|(w, _)| *w > 0.0)
     }
 

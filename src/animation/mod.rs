@@ -242,7 +242,7 @@ impl Animator {
                 } else {
                     0.0
                 };
-                (1.0 - behaviour::smoothstep(d / fade)) as f32
+                crate::curves::raised_cosine(d, fade) as f32
             })
             .fold(0.0, f32::max)
     }

@@ -32,6 +32,7 @@
 
 use super::AnimationError;
 use crate::controls::{Control, FaceControls};
+use crate::curves::raised_cosine;
 use crate::speech::{Phone, Segment};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -612,10 +613,8 @@ pub fn closure_weight(t: f64, centre: f64, duration: f64, closure: &Closure, ram
     };
     if d <= 0.0 {
         1.0
-    } else if ramp_ms <= 0.0 || d >= ramp_ms {
-        0.0
     } else {
-        (0.5 * (1.0 + (std::f64::consts::PI * d / ramp_ms).cos())) as f32
+        raised_cosine(d, ramp_ms) as f32
     }
 }
 

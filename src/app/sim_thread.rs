@@ -662,11 +662,6 @@ struct Speech {
     ended: bool,
 }
 
-fn smoothstep(x: f64) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    (x * x * (3.0 - 2.0 * x)) as f32
-}
-
 impl Speech {
     /// Reads the audio clock at thread time `now` and estimates its front (see
     /// [`crate::audio::OutputTiming`]): the clock jumps a block at a time, the front runs on
@@ -732,7 +727,7 @@ impl Speech {
         let since = t - begins(p);
         if i >= 2 && since < join {
             let before = Self::part_sample(&self.parts[i - 2], t, user);
-            c = before.lerp(&c, smoothstep(since / join));
+            c = before.lerp(&c, crate::curves::smoothstep(0.0, 1.0, since / join) as f32);
         }
         let a = p.animator.emotion().point_at(t - p.start_ms).activation + activation
             - p.base_activation;

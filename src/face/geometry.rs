@@ -694,14 +694,8 @@ impl Graph {
     }
 }
 
-/// `0` below `e0`, `1` above `e1`, a smooth cubic step between.
-pub fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
-    if e1 <= e0 {
-        return if x < e0 { 0.0 } else { 1.0 };
-    }
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
+/// The face's regions and muscles shape their weights with the shared cubic step.
+pub use crate::curves::smoothstep;
 
 #[cfg(test)]
 mod tests {

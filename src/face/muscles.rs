@@ -29,11 +29,12 @@
 //! ```
 
 use super::bones::{Bone, Bones};
-use super::geometry::{closest_point_on_triangle, smoothstep, Bvh};
+use super::geometry::{closest_point_on_triangle, Bvh};
 use super::regions::{Region, Regions};
 use super::skin::Skin;
 use super::FaceError;
 use crate::controls::{Control, Side};
+use crate::curves::{raised_cosine, smoothstep};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -794,14 +795,6 @@ impl LoopArea {
             }
         }
         inside
-    }
-}
-
-fn raised_cosine(d: f32, width: f32) -> f32 {
-    if d >= width {
-        0.0
-    } else {
-        0.5 * (1.0 + (std::f32::consts::PI * d / width).cos())
     }
 }
 

@@ -19,6 +19,7 @@ use super::script::Script;
 use super::RecordError;
 use crate::animation::{AnimationConfig, Animator, Utterance};
 use crate::controls::{Control, FaceControls};
+use crate::curves::smoothstep;
 use crate::emotion::bodily::{BlushFollower, BodilySigns, BreathPlan};
 use crate::emotion::{EmotionModel, EmotionPoint};
 use crate::face::{FaceState, HeadModel, Simulator};
@@ -364,8 +365,7 @@ impl Plan {
         if i > 0 && t_ms - p.start_ms < JOIN_MS {
             let q = &self.parts[i - 1];
             let before = q.animator.sample(t_ms - q.start_ms);
-            let x = ((t_ms - p.start_ms) / JOIN_MS).clamp(0.0, 1.0);
-            let w = (x * x * (3.0 - 2.0 * x)) as f32;
+            let w = smoothstep(0.0, JOIN_MS, t_ms - p.start_ms) as f32;
             let mut out = FaceControls::neutral();
             for &c in Control::ALL {
                 out.set(c, before.get(c) * (1.0 - w) + here.get(c) * w);

@@ -16,6 +16,7 @@
 //! ```
 
 use super::scene::{Attachment, FrameState, HeadMesh, Material, MeshPart, MuscleStrand};
+use crate::curves::smoothstep;
 use glam::{Vec2, Vec3};
 use std::collections::BTreeMap;
 use std::f32::consts::{PI, TAU};
@@ -71,11 +72,6 @@ fn grid_dirs() -> impl Iterator<Item = Vec3> {
 
 fn gauss(x: f32, s: f32) -> f32 {
     (-(x / s) * (x / s)).exp()
-}
-
-fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
-    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// The skin point in direction `d` from the head centre, deformed by `pose`.

@@ -29,6 +29,7 @@
 
 use super::look::{linear_channel_to_srgb, srgb_to_linear, SkinLook};
 use super::scene::MeshPart;
+use crate::curves::smoothstep;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -207,12 +208,6 @@ fn uv_rect(uvs: &[Vec2]) -> (Vec2, Vec2) {
     }
     let pad = (hi - lo).max(Vec2::splat(1e-4)) * 0.01;
     (lo - pad, hi + pad)
-}
-
-/// Smooth 0 → 1 between `a` and `b` (either order).
-pub(crate) fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
-    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 fn gauss(d: f32, radius: f32) -> f32 {

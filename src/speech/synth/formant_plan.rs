@@ -17,6 +17,7 @@
 use super::dsp::{Frame, PARALLEL};
 use super::voice::{db_to_amplitude, FormantVoice, PhoneTarget, VoiceSettings};
 use super::SynthError;
+use crate::curves::smoothstep;
 use crate::emotion::EmotionPoint;
 use crate::speech::{Phone, PhoneClass, Segment};
 
@@ -253,12 +254,6 @@ fn lerp_v(a: &Vector, b: &Vector, w: f64) -> Vector {
 
 fn mean_v(a: &Vector, b: &Vector) -> Vector {
     lerp_v(a, b, 0.5)
-}
-
-/// Smooth step with zero slope at both ends.
-fn smooth(u: f64) -> f64 {
-    let u = u.clamp(0.0, 1.0);
-    u * u * (3.0 - 2.0 * u)
 }
 
 /// Builds the frames for `segments` with `voice`.
@@ -596,7 +591,7 @@ fn eval_knots(knots: &[Knot], cursor: &mut usize, t: f64) -> Vector {
             if span <= 0.0 {
                 k1.v
             } else {
-                lerp_v(&k0.v, &k1.v, smooth((t - k0.t) / span))
+                lerp_v(&k0.v, &k1.v, smoothstep(0.0, 1.0, (t - k0.t) / span))
             }
         }
     }
@@ -682,7 +677,7 @@ fn eval_phases(phases: &[Phase], cursor: &mut usize, t: f64) -> Amps {
         let Some(p) = prev else { return silent };
         let r = p.ramp.min(p.t1 - p.t0);
         if r > 0.0 && t < p.t1 + r / 2.0 {
-            let w = smooth((t - (p.t1 - r / 2.0)) / r);
+            let w = smoothstep(0.0, 1.0, (t - (p.t1 - r / 2.0)) / r);
             return p.amps.lerp(&silent, w);
         }
         return silent;
@@ -691,20 +686,20 @@ fn eval_phases(phases: &[Phase], cursor: &mut usize, t: f64) -> Amps {
         // Before the first phase.
         let r = c.ramp.min(c.t1 - c.t0);
         if r > 0.0 && t > c.t0 - r / 2.0 {
-            return silent.lerp(&c.amps, smooth((t - (c.t0 - r / 2.0)) / r));
+            return silent.lerp(&c.amps, smoothstep(0.0, 1.0, (t - (c.t0 - r / 2.0)) / r));
         }
         return silent;
     }
     let r_in = c.ramp.min(dur(Some(c))).min(dur(prev));
     if r_in > 0.0 && t < c.t0 + r_in / 2.0 {
-        let w = smooth((t - (c.t0 - r_in / 2.0)) / r_in);
+        let w = smoothstep(0.0, 1.0, (t - (c.t0 - r_in / 2.0)) / r_in);
         return amps(prev).lerp(&c.amps, w);
     }
     let r_out = next
         .map_or(c.ramp, |n| n.ramp.min(dur(Some(n))))
         .min(dur(Some(c)));
     if r_out > 0.0 && t > c.t1 - r_out / 2.0 {
-        let w = smooth((t - (c.t1 - r_out / 2.0)) / r_out);
+        let w = smoothstep(0.0, 1.0, (t - (c.t1 - r_out / 2.0)) / r_out);
         return c.amps.lerp(&amps(next), w);
     }
     c.amps

@@ -25,15 +25,16 @@
 //!    edges; a soft limiter keeps the result inside [-1, 1].
 //!
 //! ```
-//! use talking_head::speech::synth::diphone::engine::raised_cosine;
-//! assert_eq!(raised_cosine(0.0), 1.0);
-//! assert!(raised_cosine(1.0) < 1e-6);
+//! use talking_head::curves::raised_cosine;
+//! assert_eq!(raised_cosine(0.0, 1.0), 1.0);
+//! assert!(raised_cosine(1.0, 1.0) < 1e-6);
 //! ```
 
 use super::config::VoiceConfig;
 use super::group::{Diphone, DiphoneDb};
 use super::lpc;
 use super::select::{Choice, Unit};
+use crate::curves::raised_cosine;
 use crate::speech::Segment;
 
 /// Shortest share a silent stretch keeps when a diphone half is compressed.
@@ -47,18 +48,13 @@ const PAUSE_FADE_S: f64 = 0.005;
 /// Pitch range realised, in Hz.
 const F0_RANGE_HZ: (f64, f64) = (30.0, 800.0);
 
-/// `0.5·(1 + cos(π·x))` for `x` in [0, 1]: the falling half of a Hann window.
-pub fn raised_cosine(x: f32) -> f32 {
-    0.5 * (1.0 + (std::f32::consts::PI * x.clamp(0.0, 1.0)).cos())
-}
-
 /// Steps of the tabulated raised cosine.
 const COS_STEPS: usize = 1024;
 
 /// [`raised_cosine`] at `COS_STEPS + 2` points from 0 to 1 (one spare for interpolation).
 static RAISED_COSINE: std::sync::LazyLock<Vec<f32>> = std::sync::LazyLock::new(|| {
     (0..COS_STEPS + 2)
-        .map(|i| raised_cosine(i as f32 / COS_STEPS as f32))
+        .map(|i| raised_cosine(i as f32, COS_STEPS as f32))
         .collect()
 });
 
@@ -752,9 +748,9 @@ fn gain_gate_limit(input: &RenderInput, out: &mut [f32]) {
         let before_speech = u + 1 < units.len() && !units[u + 1].is_pause();
         for (i, v) in out[a..b].iter_mut().enumerate() {
             let g = if after_speech && i < fade {
-                raised_cosine(i as f32 / fade as f32)
+                raised_cosine(i as f32, fade as f32)
             } else if before_speech && i >= len - fade {
-                raised_cosine((len - i) as f32 / fade as f32)
+                raised_cosine((len - i) as f32, fade as f32)
             } else {
                 0.0
             };
