@@ -356,3 +356,50 @@ fn ctrl_c_stops_a_recording_and_leaves_nothing_behind() {
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn a_simulation_step_the_animation_is_not_made_for_is_refused_and_leaves_no_file() {
+    use std::sync::Arc;
+    use talking_head::face::sim::params::Physics;
+    use talking_head::face::{HeadModel, Simulator};
+    use talking_head::record::encode::Sink;
+    use talking_head::record::pipeline::{render_plan, FrameRenderer};
+    use talking_head::record::progress::Progress;
+    use talking_head::record::RecordError;
+
+    let model = EmotionModel::builtin().expect("emotions");
+    let settings = RecordSettings {
+        width: 160,
+        height: 120,
+        voice: Some("formant".into()),
+        ..RecordSettings::default()
+    };
+    let script = Script::parse("[[part]]\npause_ms = 200\n", "short.toml").expect("script");
+    let plan = Plan::new(&script, &settings, &model).expect("plan");
+    let head = Arc::new(HeadModel::builtin().expect("head"));
+    // `[solver] step_ms` edited from 25 to 20 in the physics.
+    let mut physics = Physics::builtin().expect("physics");
+    physics.solver.step_ms = 20.0;
+    let mut sim = Simulator::with_physics(head.clone(), physics).expect("simulator");
+    let out = temp("twenty-ms");
+    let sink = Sink::open(&out, 160, 120, settings.fps, &plan.audio).expect("sink");
+    let mut frames = FrameRenderer::new(head, &settings).expect("renderer");
+    let mut progress = Progress::new(plan.frame_count(settings.fps), true);
+    let err = render_plan(
+        &plan,
+        &settings,
+        &mut sim,
+        &mut frames,
+        sink,
+        &mut progress,
+        &|| false,
+    )
+    .expect_err("a 20 ms simulation cannot drive the 25 ms animation");
+    assert!(
+        matches!(err, RecordError::StepMismatch { simulation_ms, animation_ms }
+            if (simulation_ms - 20.0).abs() < 1e-6 && animation_ms == 25.0),
+        "{err}"
+    );
+    assert!(err.to_string().contains("step_ms"), "{err}");
+    assert!(!out.exists(), "no output is left behind");
+}

@@ -69,6 +69,18 @@ pub enum RecordError {
     /// The simulation could not be built.
     #[error("the face simulation failed: {0}")]
     Face(String),
+    /// The face simulation's step (`[solver] step_ms` of the physics) is not the one the
+    /// animation is made for, so the face would not keep time with the sound.
+    #[error(
+        "the face simulation steps {simulation_ms} ms at a time (the physics' [solver] step_ms), \
+         but the animation is made for {animation_ms} ms steps; a recording would not keep time"
+    )]
+    StepMismatch {
+        /// The simulator's step, ms.
+        simulation_ms: f64,
+        /// The animation's step ([`crate::animation::STEP_MS`]), ms.
+        animation_ms: f64,
+    },
     /// The user stopped the recording.
     #[error("the recording was cancelled; nothing was written")]
     Cancelled,

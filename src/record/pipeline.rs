@@ -14,7 +14,7 @@
 
 use super::encode::Sink;
 use super::progress::Progress;
-use super::schedule::{frame_count, frame_time, SIM_STEP_S};
+use super::schedule::{frame_count, SimStep};
 use super::script::Script;
 use super::RecordError;
 use crate::animation::{AnimationConfig, Animator, Utterance};
@@ -593,8 +593,9 @@ pub fn render_plan(
 ) -> Result<(RecordReport, Option<String>), RecordError> {
     let mut timing = Timing::default();
     let frames = plan.frame_count(settings.fps);
-    let step_ms = SIM_STEP_S * 1000.0;
-    let settle_steps = (settings.settle_s / SIM_STEP_S).round() as u64;
+    let steps = SimStep::of(sim)?;
+    let (step_s, step_ms) = (steps.seconds(), steps.millis());
+    let settle_steps = (settings.settle_s / step_s).round() as u64;
 
     // Every state carries the time it represents (`FaceState::time_s`, on the recording's
     // time-line): the end of its step. The step that ends at T is driven by the controls of T,
@@ -603,7 +604,7 @@ pub fn render_plan(
     // state at 0.
     let t0 = Instant::now();
     let mut state = sim.rest_state();
-    state.time_s = -(settle_steps as f64) * SIM_STEP_S;
+    state.time_s = -(settle_steps as f64) * step_s;
     for k in 0..settle_steps {
         let t_end = (k as f64 + 1.0 - settle_steps as f64) * step_ms;
         let c = plan.sim_controls_at(t_end, settings.settle_s);
@@ -624,7 +625,7 @@ pub fn render_plan(
     sim.step(&mut nxt, &plan.sim_controls_at(step_ms, settings.settle_s));
     let mut blush_nxt = blush.update(
         plan.signs().blush_target(&plan.emotion_at(step_ms)),
-        SIM_STEP_S as f32,
+        step_s as f32,
         rules,
     );
     timing.simulate += t0.elapsed();
@@ -661,7 +662,7 @@ pub fn render_plan(
                 if cancel() {
                     return Err(RecordError::Cancelled);
                 }
-                let ft = frame_time(i, settings.fps);
+                let ft = steps.frame_time(i, settings.fps);
                 let t0 = Instant::now();
                 while k < ft.step {
                     k += 1;
@@ -674,12 +675,12 @@ pub fn render_plan(
                     );
                     blush_nxt = blush.update(
                         plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
-                        SIM_STEP_S as f32,
+                        step_s as f32,
                         rules,
                     );
                 }
                 timing.simulate += t0.elapsed();
-                debug_assert!((cur.time_s - ft.step as f64 * SIM_STEP_S).abs() < 1e-6);
+                debug_assert!((cur.time_s - ft.step as f64 * step_s).abs() < 1e-6);
                 let t0 = Instant::now();
                 let a = frames_out.frame_state(&cur, blush_cur, plan.signs())?;
                 let b = frames_out.frame_state(&nxt, blush_nxt, plan.signs())?;
