@@ -3,7 +3,8 @@
 //! closed surface?), and shortest paths over a mesh's edge graph.
 //!
 //! Main types: [`TriMesh`] (positions, normals, UVs, triangles), [`Bvh`] (ray casts, closest
-//! points and inside tests over a triangle soup), [`Graph`] (a mesh's vertex adjacency with edge lengths, and
+//! points and inside tests over a triangle soup; also the renderer's, whose light bake casts
+//! its rays through it), [`Graph`] (a mesh's vertex adjacency with edge lengths, and
 //! Dijkstra over it), and the free functions [`winding_number`] and [`closest_point_on_triangle`].
 //!
 //! ```
@@ -201,8 +202,9 @@ struct Node {
 /// Triangles per leaf.
 const LEAF: usize = 4;
 
-/// A bounding-volume hierarchy over the triangles of a mesh, for first-hit ray casts and
-/// nearest-point queries. Built once (median split along the longest axis).
+/// A bounding-volume hierarchy over the triangles of a mesh (or a soup of them), for first-hit
+/// ray casts, crossing counts and nearest-point queries. Built once (median split along the
+/// longest axis); a query allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Bvh {
     nodes: Vec<Node>,
@@ -215,20 +217,37 @@ pub struct Bvh {
 impl Bvh {
     /// Builds the hierarchy over `triangles` of `positions`.
     pub fn new(positions: &[Vec3], triangles: &[[u32; 3]]) -> Bvh {
-        let mut items: Vec<([Vec3; 3], u32)> = triangles
-            .iter()
-            .enumerate()
-            .map(|(i, &[a, b, c])| {
-                (
-                    [
-                        positions[a as usize],
-                        positions[b as usize],
-                        positions[c as usize],
-                    ],
-                    i as u32,
-                )
-            })
-            .collect();
+        Bvh::build(
+            triangles
+                .iter()
+                .enumerate()
+                .map(|(i, &[a, b, c])| {
+                    (
+                        [
+                            positions[a as usize],
+                            positions[b as usize],
+                            positions[c as usize],
+                        ],
+                        i as u32,
+                    )
+                })
+                .collect(),
+        )
+    }
+
+    /// Builds the hierarchy over a soup of triangles given by their corners; a hit's
+    /// `triangle` is the index into `triangles`.
+    pub fn from_soup(triangles: &[[Vec3; 3]]) -> Bvh {
+        Bvh::build(
+            triangles
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (*t, i as u32))
+                .collect(),
+        )
+    }
+
+    fn build(mut items: Vec<([Vec3; 3], u32)>) -> Bvh {
         let mut nodes = Vec::with_capacity(2 * items.len() / LEAF + 1);
         if !items.is_empty() {
             let n = items.len();
@@ -258,8 +277,7 @@ impl Bvh {
         let inv = dir.recip();
         let mut best: Option<RayHit> = None;
         let mut limit = t_max;
-        let mut stack = Vec::with_capacity(64);
-        stack.push(0u32);
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
             if !slab(node.lo, node.hi, origin, inv, limit) {
@@ -293,8 +311,7 @@ impl Bvh {
         }
         let inv = dir.recip();
         let mut count = 0;
-        let mut stack = Vec::with_capacity(64);
-        stack.push(0u32);
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
             if !slab(node.lo, node.hi, origin, inv, f32::INFINITY) {
@@ -339,8 +356,7 @@ impl Bvh {
         }
         let mut best: Option<Nearest> = None;
         let mut best_d2 = f32::INFINITY;
-        let mut stack = Vec::with_capacity(64);
-        stack.push(0u32);
+        let mut stack = Stack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
             let q = p.clamp(node.lo, node.hi);
@@ -379,6 +395,37 @@ impl Bvh {
             }
         }
         best
+    }
+}
+
+/// A traversal's stack of nodes to visit, on the stack frame: a median split is at most 32
+/// levels deep for any `u32` count of triangles, and a depth-first walk that pushes both
+/// children holds at most one pending node per level plus one.
+struct Stack {
+    nodes: [u32; 64],
+    len: usize,
+}
+
+impl Stack {
+    /// A stack holding the root.
+    fn root() -> Stack {
+        Stack {
+            nodes: [0; 64],
+            len: 1,
+        }
+    }
+
+    fn push(&mut self, node: u32) {
+        // Never full (see above); a full stack would skip the node rather than panic.
+        if let Some(slot) = self.nodes.get_mut(self.len) {
+            *slot = node;
+            self.len += 1;
+        }
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.nodes[self.len])
     }
 }
 
@@ -768,6 +815,43 @@ mod tests {
     }
 
     #[test]
+    fn a_soups_first_hits_agree_with_brute_force() {
+        let tris = test_shapes::grids(&[0.5, 1.5], 1.0, 8);
+        let bvh = Bvh::from_soup(&tris);
+        for k in 0..50 {
+            let x = (k as f32 * 0.37).sin() * 1.2;
+            let y = (k as f32 * 0.73).cos() * 1.2;
+            let origin = Vec3::new(x, y, 0.0);
+            let dir = Vec3::new(0.1 * (k as f32).sin(), 0.05, 1.0).normalize();
+            let brute = tris
+                .iter()
+                .enumerate()
+                .filter_map(|(i, t)| intersect(t, origin, dir).map(|d| (d, i as u32)))
+                .fold(
+                    (f32::INFINITY, u32::MAX),
+                    |a, b| if b.0 < a.0 { b } else { a },
+                );
+            match bvh.first_hit(origin, dir, 100.0) {
+                Some(hit) => {
+                    assert!(
+                        (brute.0 - hit.t).abs() < 1e-5,
+                        "ray {k}: {brute:?} vs {hit:?}"
+                    );
+                    let [a, b, c] = tris[hit.triangle as usize];
+                    let on = origin + dir * hit.t;
+                    assert!(closest_point_on_triangle(on, a, b, c).0.distance(on) < 1e-5);
+                }
+                None => assert!(brute.0.is_infinite(), "ray {k}: missed {brute:?}"),
+            }
+        }
+        assert!(Bvh::from_soup(&[])
+            .first_hit(Vec3::ZERO, Vec3::Z, 1.0)
+            .is_none());
+        // A hit beyond t_max does not count.
+        assert!(bvh.first_hit(Vec3::ZERO, Vec3::Z, 0.4).is_none());
+    }
+
+    #[test]
     fn paths_and_components() {
         // A square with a diagonal: 0-1-2-3-0 and 0-2.
         let p = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
@@ -780,5 +864,33 @@ mod tests {
         assert_eq!(n, 2);
         assert_ne!(id[1], id[3]);
         assert_eq!(g.shortest_path(1, 3, &[true, false, true, false]), None);
+    }
+}
+
+/// Shapes the tests of this crate build hierarchies over.
+#[cfg(test)]
+pub(crate) mod test_shapes {
+    use glam::Vec3;
+
+    /// Grids of `n`×`n` squares spanning ±`half` in x and y, one at each height of `zs`, as a
+    /// soup of triangles.
+    pub(crate) fn grids(zs: &[f32], half: f32, n: usize) -> Vec<[Vec3; 3]> {
+        let mut out = Vec::new();
+        let step = 2.0 * half / n as f32;
+        for &z in zs {
+            for i in 0..n {
+                for j in 0..n {
+                    let x0 = -half + i as f32 * step;
+                    let y0 = -half + j as f32 * step;
+                    let a = Vec3::new(x0, y0, z);
+                    let b = Vec3::new(x0 + step, y0, z);
+                    let c = Vec3::new(x0 + step, y0 + step, z);
+                    let d = Vec3::new(x0, y0 + step, z);
+                    out.push([a, b, c]);
+                    out.push([a, c, d]);
+                }
+            }
+        }
+        out
     }
 }

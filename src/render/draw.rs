@@ -210,9 +210,9 @@ impl PreparedHead {
                 occluder_tris.extend(triangle_soup(&p.positions, &p.indices));
             }
         }
-        let occluders = Bvh::new(&occluder_tris);
+        let occluders = Bvh::from_soup(&occluder_tris);
         let skin_part = &head.parts[skin];
-        let solid = Bvh::new(&triangle_soup(&skin_part.positions, &skin_part.indices));
+        let solid = Bvh::from_soup(&triangle_soup(&skin_part.positions, &skin_part.indices));
         let skin_bake = bake_vertices(
             &skin_part.positions,
             &rest_normals[skin].1,
