@@ -71,7 +71,7 @@ fn the_asset_has_every_mesh_and_plausible_counts() {
     assert_eq!(h.teeth_lower.bone, Bone::Mandible);
     assert!(h.tongue.mesh.triangles.len() > 100);
     assert_eq!(h.eyelashes.len(), 2);
-    for name in asset::REQUIRED_LANDMARKS {
+    for name in asset::LANDMARKS.map(|l| l.name) {
         assert!(h.landmark(name).is_some(), "landmark {name}");
     }
 }

@@ -8,9 +8,9 @@
 //! accessor ranges and indices are checked before they are read.
 //!
 //! ```
-//! use talking_head::face::asset::{HeadAsset, REQUIRED_MESHES};
+//! use talking_head::face::asset::{required_meshes, HeadAsset};
 //! let asset = HeadAsset::builtin().unwrap();
-//! assert_eq!(REQUIRED_MESHES.len(), 6);
+//! assert_eq!(required_meshes().count(), 6);
 //! assert!(asset.mesh("skin").unwrap().triangles.len() > 8000);
 //! assert!(asset.landmarks.contains_key("nose_tip"));
 //! ```
@@ -27,81 +27,236 @@ pub const BUILTIN_GLB: &[u8] = include_bytes!("../../assets/head/head.glb");
 /// The built-in head's landmarks.
 pub const BUILTIN_LANDMARKS: &str = include_str!("../../assets/head/landmarks.toml");
 
-/// Meshes every head must have.
-pub const REQUIRED_MESHES: [&str; 6] = [
-    "skin",
-    "eye_l",
-    "eye_r",
-    "teeth_upper",
-    "teeth_lower",
-    "tongue",
-];
-/// Meshes a head may have; the model keeps them when present.
-pub const OPTIONAL_MESHES: [&str; 2] = ["eyelashes_l", "eyelashes_r"];
+/// A mesh of a head asset, by its name in the glTF file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeshName {
+    /// The name.
+    pub name: &'static str,
+    /// Whether every head must have it (else the model keeps it when present).
+    pub required: bool,
+}
 
-/// Landmarks every head must have (the muscle layout and the tissue-depth table may name more;
-/// the model checks those too).
-pub const REQUIRED_LANDMARKS: [&str; 39] = [
-    "mouth_corner_l",
-    "mouth_corner_r",
-    "upper_lip_mid",
-    "lower_lip_mid",
-    "brow_inner_l",
-    "brow_inner_r",
-    "brow_outer_l",
-    "brow_outer_r",
-    "upper_lid_l",
-    "upper_lid_r",
-    "lower_lid_l",
-    "lower_lid_r",
-    "eye_center_l",
-    "eye_center_r",
-    "nose_tip",
-    "chin",
-    "jaw_joint_l",
-    "jaw_joint_r",
-    "cheek_l",
-    "cheek_r",
-    "eye_corner_inner_l",
-    "eye_corner_inner_r",
-    "eye_corner_outer_l",
-    "eye_corner_outer_r",
-    "gonion_l",
-    "gonion_r",
-    "menton",
-    "subnasale",
-    "chin_lip_fold",
-    "nasion",
-    "supraglabella",
-    "frontal_eminence_l",
-    "frontal_eminence_r",
-    "head_top",
-    "head_pivot",
-    "tongue_tip",
-    "tongue_root",
-    "alveolar_ridge",
-    "palate",
+/// The meshes of a head asset: the one list of their names.
+pub const MESHES: [MeshName; 8] = [
+    MeshName {
+        name: "skin",
+        required: true,
+    },
+    MeshName {
+        name: "eye_l",
+        required: true,
+    },
+    MeshName {
+        name: "eye_r",
+        required: true,
+    },
+    MeshName {
+        name: "teeth_upper",
+        required: true,
+    },
+    MeshName {
+        name: "teeth_lower",
+        required: true,
+    },
+    MeshName {
+        name: "tongue",
+        required: true,
+    },
+    MeshName {
+        name: "eyelashes_l",
+        required: false,
+    },
+    MeshName {
+        name: "eyelashes_r",
+        required: false,
+    },
 ];
 
-/// Landmarks that must be vertices of the skin (the model finds the lips, lids and regions
-/// from them on the mesh).
-pub const SKIN_VERTEX_LANDMARKS: [&str; 15] = [
-    "mouth_corner_l",
-    "mouth_corner_r",
-    "upper_lip_mid",
-    "lower_lip_mid",
-    "upper_lid_l",
-    "upper_lid_r",
-    "lower_lid_l",
-    "lower_lid_r",
-    "eye_corner_inner_l",
-    "eye_corner_inner_r",
-    "eye_corner_outer_l",
-    "eye_corner_outer_r",
-    "nose_tip",
-    "chin",
-    "head_top",
+/// A landmark every head must have (the muscle layout and the tissue-depth table may name
+/// more; the model checks those too).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LandmarkName {
+    /// The name in `landmarks.toml`.
+    pub name: &'static str,
+    /// Whether it must be a vertex of the skin (the model finds the lips, lids and regions
+    /// from such landmarks on the mesh).
+    pub skin_vertex: bool,
+}
+
+/// The landmarks every head must have: the one list of their names.
+pub const LANDMARKS: [LandmarkName; 39] = [
+    LandmarkName {
+        name: "mouth_corner_l",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "mouth_corner_r",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "upper_lip_mid",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "lower_lip_mid",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "brow_inner_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "brow_inner_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "brow_outer_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "brow_outer_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "upper_lid_l",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "upper_lid_r",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "lower_lid_l",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "lower_lid_r",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "eye_center_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "eye_center_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "nose_tip",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "chin",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "jaw_joint_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "jaw_joint_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "cheek_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "cheek_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "eye_corner_inner_l",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "eye_corner_inner_r",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "eye_corner_outer_l",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "eye_corner_outer_r",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "gonion_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "gonion_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "menton",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "subnasale",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "chin_lip_fold",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "nasion",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "supraglabella",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "frontal_eminence_l",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "frontal_eminence_r",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "head_top",
+        skin_vertex: true,
+    },
+    LandmarkName {
+        name: "head_pivot",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "tongue_tip",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "tongue_root",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "alveolar_ridge",
+        skin_vertex: false,
+    },
+    LandmarkName {
+        name: "palate",
+        skin_vertex: false,
+    },
 ];
+
+/// The names of the meshes every head must have, in [`MESHES`] order.
+pub fn required_meshes() -> impl Iterator<Item = &'static str> {
+    MESHES.iter().filter(|m| m.required).map(|m| m.name)
+}
+
+/// The names of the meshes a head may have, in [`MESHES`] order.
+pub fn optional_meshes() -> impl Iterator<Item = &'static str> {
+    MESHES.iter().filter(|m| !m.required).map(|m| m.name)
+}
+
+/// Whether the landmark `name` must be a vertex of the skin.
+pub fn is_skin_vertex_landmark(name: &str) -> bool {
+    LANDMARKS.iter().any(|l| l.skin_vertex && l.name == name)
+}
 
 /// A vertex of a landmark further than this from its stated position is an error.
 const LANDMARK_TOLERANCE_M: f32 = 0.0005;
@@ -209,7 +364,7 @@ impl HeadAsset {
             })?;
         let mut problems = Vec::new();
         let (meshes, welds) = read_meshes(&gltf.document, &buffers, &mut problems);
-        for name in REQUIRED_MESHES {
+        for name in required_meshes() {
             if !meshes.contains_key(name) {
                 problems.push(format!("missing mesh `{name}`"));
             }
@@ -257,9 +412,9 @@ fn check_landmarks(
             file.version
         ));
     }
-    let missing: Vec<&str> = REQUIRED_LANDMARKS
+    let missing: Vec<&str> = LANDMARKS
         .iter()
-        .copied()
+        .map(|l| l.name)
         .filter(|n| !file.landmark.contains_key(*n))
         .collect();
     if !missing.is_empty() {
@@ -300,7 +455,7 @@ fn check_landmarks(
                 },
             }
         }
-        if SKIN_VERTEX_LANDMARKS.contains(&name.as_str())
+        if is_skin_vertex_landmark(&name)
             && (mesh.as_deref() != Some("skin") || entry.vertex.is_none())
         {
             problems.push(format!("landmark `{name}` must be a vertex of the skin"));

@@ -326,8 +326,7 @@ impl HeadModel {
             tip,
             along,
         };
-        let eyelashes = super::asset::OPTIONAL_MESHES
-            .iter()
+        let eyelashes = super::asset::optional_meshes()
             .filter_map(|name| asset.mesh(name).map(|m| (name, m.clone())))
             .map(|(name, mesh)| SkinAttached {
                 name: name.to_string(),
