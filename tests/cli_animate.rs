@@ -3,27 +3,11 @@
 //! write audio of exactly the time-line's length, whose loud stretches are where the mouth is
 //! open; clear errors for bad input.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+
+use common::cli::{stderr, talking_head, temp};
 use talking_head::audio::wav::read_wav;
 use talking_head::controls::Control;
-
-fn talking_head(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("th-cli-animate-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = talking_head(args);

@@ -1,21 +1,8 @@
 //! The `expression` and `emotions` commands, run as a user runs them.
 
-use std::process::Command;
+mod common;
 
-fn talking_head(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use common::cli::{stderr, stdout, talking_head};
 
 #[test]
 fn expression_json_has_the_stable_keys() {

@@ -1,22 +1,9 @@
 //! The `head` command, run as a user runs it: the summary, its JSON, the OBJ files, and a bad
 //! `--asset`.
 
-use std::process::Command;
+mod common;
 
-fn talking_head(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use common::cli::{stderr, stdout, talking_head};
 
 #[test]
 fn the_summary_names_counts_box_and_landmarks() {

@@ -1,41 +1,18 @@
 //! The `maryxml` command, run as a user runs it.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+mod common;
 
-fn talking_head(args: &[&str], stdin: Option<&str>) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    if let Some(s) = stdin {
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(s.as_bytes())
-            .expect("writes");
-    }
-    drop(child.stdin.take());
-    child.wait_with_output().expect("finishes")
-}
-
-fn out(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn err(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::cli::{stderr, stdout, talking_head_with};
 
 #[test]
 fn prints_a_document_with_the_emotion() {
-    let o = talking_head(&["maryxml", "Hello world.", "--emotion", "a=50,e=0"], None);
-    assert!(o.status.success(), "{}", err(&o));
-    let xml = out(&o);
+    let o = talking_head_with(
+        &["maryxml", "Hello world.", "--emotion", "a=50,e=0"],
+        &[],
+        None,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xml = stdout(&o);
     assert!(xml.starts_with("<?xml"));
     assert!(
         xml.contains("pitch=\"+15%\"")
@@ -45,36 +22,41 @@ fn prints_a_document_with_the_emotion() {
     );
     assert!(xml.contains("<ph p=\"h\" d=\""), "{xml}");
     // An emotion word works too.
-    let o = talking_head(&["maryxml", "Hello.", "--emotion", "sorry for"], None);
-    assert!(o.status.success(), "{}", err(&o));
-    assert!(out(&o).contains("preferred-accent-shape=\"falling\""));
+    let o = talking_head_with(&["maryxml", "Hello.", "--emotion", "sorry for"], &[], None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("preferred-accent-shape=\"falling\""));
 }
 
 #[test]
 fn reads_standard_input_and_every_format() {
-    let o = talking_head(&["maryxml", "-"], Some("From standard input."));
-    assert!(o.status.success(), "{}", err(&o));
-    assert!(out(&o).contains(">standard<"));
+    let o = talking_head_with(&["maryxml", "-"], &[], Some("From standard input."));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(">standard<"));
     let ssml = r#"<speak version="1.1" xmlns="http://www.w3.org/2001/10/synthesis">Say <break time="1s"/> this.</speak>"#;
-    let o = talking_head(&["maryxml", "--input", "ssml", ssml], None);
-    assert!(o.status.success(), "{}", err(&o));
-    assert!(out(&o).contains("duration=\"1000\""));
+    let o = talking_head_with(&["maryxml", "--input", "ssml", ssml], &[], None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("duration=\"1000\""));
     let eml = r#"<emotionml version="1.0" xmlns="http://www.w3.org/2009/10/emotionml"><emotion><category name="joy"/>Yes!</emotion></emotionml>"#;
-    let o = talking_head(&["maryxml", "--input", "emotionml", eml], None);
-    assert!(o.status.success(), "{}", err(&o));
+    let o = talking_head_with(&["maryxml", "--input", "emotionml", eml], &[], None);
+    assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        out(&o).contains("emotion=\"a=17.3,e=42.2,p=12.5\""),
+        stdout(&o).contains("emotion=\"a=17.3,e=42.2,p=12.5\""),
         "{}",
-        out(&o)
+        stdout(&o)
     );
     // Its own output is valid input.
-    let first = out(&talking_head(&["maryxml", "Round trip, please."], None));
-    let again = talking_head(&["maryxml", "--input", "maryxml", "-"], Some(&first));
-    assert!(again.status.success(), "{}", err(&again));
-    assert_eq!(out(&again), first);
+    let first = stdout(&talking_head_with(
+        &["maryxml", "Round trip, please."],
+        &[],
+        None,
+    ));
+    let again = talking_head_with(&["maryxml", "--input", "maryxml", "-"], &[], Some(&first));
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert_eq!(stdout(&again), first);
     // The other voice has its own pitch.
-    let ked = out(&talking_head(
+    let ked = stdout(&talking_head_with(
         &["maryxml", "Round trip, please.", "--voice", "ked"],
+        &[],
         None,
     ));
     assert_ne!(ked, first);
@@ -97,21 +79,21 @@ fn errors_are_one_clear_line() {
             "line 1, column",
         ),
     ] {
-        let o = talking_head(&args, None);
+        let o = talking_head_with(&args, &[], None);
         assert!(!o.status.success(), "{args:?}");
-        let e = err(&o);
+        let e = stderr(&o);
         assert!(
             e.starts_with("error: ") && e.contains(needle) && e.trim().lines().count() == 1,
             "{args:?}: {e}"
         );
     }
     // Unpronounceable input: a warning on stderr, an empty document on stdout.
-    let o = talking_head(&["maryxml", "😀"], None);
+    let o = talking_head_with(&["maryxml", "😀"], &[], None);
     assert!(o.status.success());
     assert!(
-        err(&o).contains("warning: dropped 1 character"),
+        stderr(&o).contains("warning: dropped 1 character"),
         "{}",
-        err(&o)
+        stderr(&o)
     );
-    assert!(out(&o).contains("<maryxml"));
+    assert!(stdout(&o).contains("<maryxml"));
 }

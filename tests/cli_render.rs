@@ -1,31 +1,13 @@
 //! `talking-head render`, run as a user runs it: it writes a PNG of the asked size, and bad
 //! input or a machine without a graphics adapter gives one clear line, never a panic.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn talking_head(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_talking-head"));
-    cmd.args(args);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output().expect("the binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn temp_png(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("talking-head-cli-render-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp folder");
-    dir.join(name)
-}
+use common::cli::{stderr, talking_head_with, temp};
 
 #[test]
 fn render_writes_a_png_of_the_asked_size() {
-    let png = temp_png("face.png");
+    let png = temp("face.png");
     let path = png.to_str().expect("utf-8 path");
     let args = [
         "render",
@@ -38,7 +20,7 @@ fn render_writes_a_png_of_the_asked_size() {
         "--yaw-deg",
         "-10",
     ];
-    let out = talking_head(&args, &[]);
+    let out = talking_head_with(&args, &[], None);
     assert!(out.status.success(), "{}", stderr(&out));
     let img = image::open(&png).expect("a PNG").to_rgba8();
     assert_eq!(img.dimensions(), (96, 64));
@@ -73,9 +55,9 @@ fn an_emotion_renders_its_settled_expression() {
     // `--emotion` simulates the face to rest under the expression: joy's mouth corners are
     // somewhere else than the neutral face's, so the two pictures differ around the mouth.
     let render = |emotion: &str| {
-        let png = temp_png(&format!("{emotion}.png"));
+        let png = temp(&format!("{emotion}.png"));
         let path = png.to_str().expect("utf-8 path");
-        let out = talking_head(
+        let out = talking_head_with(
             &[
                 "render",
                 "--png",
@@ -86,6 +68,7 @@ fn an_emotion_renders_its_settled_expression() {
                 emotion,
             ],
             &[],
+            None,
         );
         assert!(out.status.success(), "{emotion}: {}", stderr(&out));
         let stdout = String::from_utf8_lossy(&out.stdout);
@@ -120,7 +103,7 @@ fn an_emotion_renders_its_settled_expression() {
 
 #[test]
 fn bad_arguments_are_explained_before_any_rendering() {
-    let png = temp_png("never.png");
+    let png = temp("never.png");
     let path = png.to_str().expect("utf-8 path");
     for (args, want) in [
         (vec!["--size", "512"], "WIDTHxHEIGHT"),
@@ -139,7 +122,7 @@ fn bad_arguments_are_explained_before_any_rendering() {
     ] {
         let mut all = vec!["render", "--png", path];
         all.extend(args.iter().copied());
-        let out = talking_head(&all, &[]);
+        let out = talking_head_with(&all, &[], None);
         let err = stderr(&out);
         assert!(!out.status.success(), "{args:?} succeeded");
         assert!(err.contains(want), "{args:?}: {err}");
@@ -155,10 +138,14 @@ fn bad_arguments_are_explained_before_any_rendering() {
 
 #[test]
 fn no_graphics_adapter_is_one_clear_line() {
-    let png = temp_png("no-gpu.png");
+    let png = temp("no-gpu.png");
     let path = png.to_str().expect("utf-8 path");
     // Metal does not exist on this platform: wgpu finds no adapter at all.
-    let out = talking_head(&["render", "--png", path], &[("WGPU_BACKEND", "metal")]);
+    let out = talking_head_with(
+        &["render", "--png", path],
+        &[("WGPU_BACKEND", "metal")],
+        None,
+    );
     let err = stderr(&out);
     assert!(!out.status.success());
     assert!(err.contains("no graphics adapter"), "{err}");
@@ -188,8 +175,8 @@ fn cheek_redness(path: &std::path::Path) -> f64 {
 fn shame_blushes_the_cheeks() {
     let mut redness = Vec::new();
     for emotion in ["neutral", "ashamed"] {
-        let png = temp_png(&format!("blush-{emotion}.png"));
-        let out = talking_head(
+        let png = temp(&format!("blush-{emotion}.png"));
+        let out = talking_head_with(
             &[
                 "render",
                 "--png",
@@ -200,6 +187,7 @@ fn shame_blushes_the_cheeks() {
                 emotion,
             ],
             &[],
+            None,
         );
         assert!(out.status.success(), "{}", stderr(&out));
         redness.push(cheek_redness(&png));

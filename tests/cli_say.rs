@@ -2,8 +2,9 @@
 //! segments, at the three rates; MaryXML files spoken as they are; playback on the mock device;
 //! and clear errors without an audio device or with bad arguments.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+
+use common::cli::{stderr, talking_head, talking_head_with, temp};
 use talking_head::audio::wav::read_wav;
 use talking_head::emotion::EmotionPoint;
 use talking_head::speech::analysis::rms_db;
@@ -11,23 +12,6 @@ use talking_head::speech::frontend::Frontend;
 use talking_head::speech::input::InputFormat;
 use talking_head::speech::synth::diphone::sample_count;
 use talking_head::speech::voice::VoiceProsody;
-
-fn talking_head(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("th-cli-say-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
 
 /// Samples the front end's sentences last at 16 kHz, sentence by sentence as `say` makes them.
 fn expected_samples(text: &str, format: InputFormat, emotion: EmotionPoint) -> usize {
@@ -214,18 +198,18 @@ fn the_voices_variable_is_searched_first() {
     )
     .expect("write");
     let wav = temp("env.wav");
-    let out = Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .args([
+    let out = talking_head_with(
+        &[
             "say",
             "Hi.",
             "--audio",
             "none",
             "--wav",
             wav.to_str().expect("path"),
-        ])
-        .env("TALKING_HEAD_VOICES", &dir)
-        .output()
-        .expect("runs");
+        ],
+        &[("TALKING_HEAD_VOICES", dir.to_str().expect("path"))],
+        None,
+    );
     assert!(!out.status.success());
     let err = stderr(&out);
     assert!(

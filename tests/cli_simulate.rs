@@ -1,14 +1,12 @@
 //! `talking-head simulate`: the JSON report of an emotion's face after simulated time, and
 //! clear errors for bad arguments.
 
-use std::process::Command;
+mod common;
+
+use common::cli::talking_head;
 
 fn simulate(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_talking-head"))
-        .arg("simulate")
-        .args(args)
-        .output()
-        .expect("run talking-head")
+    talking_head(&[&["simulate"], args].concat())
 }
 
 #[test]

@@ -2,6 +2,9 @@
 //! that move with speech and hold still in a pause, identical output for identical input,
 //! breathing that follows activation, and clear errors that leave no half-written file.
 
+mod common;
+
+use common::cli::{stderr, talking_head_with, temp};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use talking_head::audio::wav::read_wav;
@@ -9,25 +12,6 @@ use talking_head::controls::Control;
 use talking_head::emotion::EmotionModel;
 use talking_head::record::pipeline::{Plan, RecordSettings};
 use talking_head::record::script::Script;
-
-fn talking_head(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_talking-head"));
-    c.args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("the binary runs")
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("th-record-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
 
 fn write(path: &Path, text: &str) {
     std::fs::write(path, text).expect("write");
@@ -47,7 +31,7 @@ fn frames_in(folder: &Path) -> Vec<PathBuf> {
 fn record(args: &[&str]) -> std::process::Output {
     let mut all = vec!["record", "--quiet", "--size", "160x120"];
     all.extend_from_slice(args);
-    talking_head(&all, &[])
+    talking_head_with(&all, &[], None)
 }
 
 #[test]
@@ -238,7 +222,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
     ] {
         let mut all = vec!["record", "--quiet"];
         all.extend_from_slice(&args);
-        let o = talking_head(&all, &[]);
+        let o = talking_head_with(&all, &[], None);
         assert!(!o.status.success());
         assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
         assert_eq!(
@@ -250,7 +234,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
     }
     // ffmpeg missing.
     let video = temp("missing.mp4");
-    let o = talking_head(
+    let o = talking_head_with(
         &[
             "record",
             "Hi.",
@@ -259,6 +243,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
             video.to_str().expect("path"),
         ],
         &[("TALKING_HEAD_FFMPEG", "/no/such/ffmpeg")],
+        None,
     );
     assert!(!o.status.success());
     assert!(
@@ -278,7 +263,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
         .status()
         .expect("chmod");
     let video = temp("broken.mp4");
-    let o = talking_head(
+    let o = talking_head_with(
         &[
             "record",
             "Hi.",
@@ -289,6 +274,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
             video.to_str().expect("path"),
         ],
         &[("TALKING_HEAD_FFMPEG", fake.to_str().expect("path"))],
+        None,
     );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("disk full"), "{}", stderr(&o));

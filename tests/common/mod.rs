@@ -1,4 +1,5 @@
-//! Helpers shared by the tests: the audio-visual sync measure ([`av_sync`]), a small
+//! Helpers shared by the tests: running the program ([`cli`]), the audio-visual sync measure
+//! ([`av_sync`]), a small
 //! autocorrelation pitch tracker (kept here, not in
 //! the library, so the synthesis branch's tracker can replace it) and builders for hand-made
 //! segment runs.
@@ -6,6 +7,7 @@
 #![allow(dead_code)]
 
 pub mod av_sync;
+pub mod cli;
 
 use talking_head::emotion::EmotionPoint;
 use talking_head::speech::{F0Target, Phone, Segment};
