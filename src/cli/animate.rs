@@ -21,6 +21,7 @@
 //! `--voice`) and timed sentence by sentence on the voice's sample grid, so `say --wav` with
 //! the same arguments writes the audio this time-line belongs to, sample-aligned.
 
+use super::input::InputArgs;
 use anyhow::Context;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -39,31 +40,18 @@ const DIPHONE_RATE: u32 = 16_000;
 
 /// Arguments of `talking-head animate`.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("text", |a| a.required_unless_present_any(["file", "text_option"])))]
 pub struct Args {
-    /// The text, or `-` to read it from standard input.
-    #[arg(allow_hyphen_values = true, required_unless_present_any = ["file", "text_option"])]
-    text: Option<String>,
+    #[command(flatten)]
+    input: InputArgs,
     /// The text as an option (the same as TEXT; with --audio, the recording's transcript).
     #[arg(long = "text", value_name = "TEXT", allow_hyphen_values = true, conflicts_with_all = ["text", "file"])]
     text_option: Option<String>,
-    /// Read the input from this file instead (a text, SSML, EmotionML or MaryXML document).
-    #[arg(long, conflicts_with = "text")]
-    file: Option<PathBuf>,
     /// A voice recording of the text (WAV, FLAC, MP3 or Ogg Vorbis) that the face speaks
-    /// instead of our voice, lip-synced from the recording and its transcript.
+    /// instead of our voice, lip-synced from the recording and its transcript; `--emotion
+    /// auto` then estimates the emotion from the speaker's pitch and tempo.
     #[arg(long, value_name = "FILE")]
     audio: Option<PathBuf>,
-    /// The emotion (a word, `a=25,e=-50[,p=10]` or `r=55.9,w=296.6`); also the idle emotion
-    /// before and after speech. Markup may change it; MaryXML input keeps its own. With
-    /// --audio, `auto` estimates it from the speaker's pitch and tempo.
-    #[arg(long, allow_hyphen_values = true)]
-    emotion: Option<String>,
-    /// What the input is: `auto` (default), `text`, `ssml`, `emotionml` or `maryxml`.
-    #[arg(long, default_value = "auto")]
-    input: String,
-    /// The voice whose timing and sample rate the time-line follows: `kal` (default) or `ked`.
-    #[arg(long, default_value = talking_head::speech::voice::DEFAULT_VOICE)]
-    voice: String,
     /// The seed of blinks, nods and glances (the same seed gives the same time-line).
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -154,31 +142,16 @@ fn sample_rate(voice: &str) -> u32 {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let text = super::say::read_text(
-        args.text.as_deref().or(args.text_option.as_deref()),
-        args.file.as_deref(),
-    )?;
+    let input = &args.input;
+    let text = input.read(args.text_option.as_deref())?;
     if let Some(audio) = &args.audio {
         return run_recording(&args, audio, &text);
     }
-    if args.emotion.as_deref().map(str::trim) == Some("auto") {
-        anyhow::bail!(
-            "--emotion auto reads the emotion from a recording: give one with --audio FILE"
-        );
-    }
-    let format = match args.input.as_str() {
-        "auto" => InputFormat::detect(&text),
-        other => other.parse()?,
-    };
-    if format == InputFormat::MaryXml && args.emotion.is_some() {
-        eprintln!("warning: a MaryXML document keeps its own emotion; --emotion is not used");
-    }
+    input.refuse_auto_emotion()?;
+    let format = input.input.format(&text);
     let model = super::emotion_model()?;
-    let emotion = match &args.emotion {
-        Some(spec) => model.parse_point(spec)?,
-        None => EmotionPoint::NEUTRAL,
-    };
-    let prosody = VoiceProsody::builtin(&args.voice)?;
+    let emotion = input.emotion_point(format, Some(&model))?;
+    let prosody = VoiceProsody::builtin(input.voice())?;
     let docs: Vec<_> =
         talking_head::speech::frontend::sentence_documents(&text, format, &emotion, &prosody)?
             .collect();
@@ -191,7 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for d in &docs {
         budget.admit(&d.segments())?;
     }
-    let utterance = Utterance::new(&docs, sample_rate(&args.voice));
+    let utterance = Utterance::new(&docs, sample_rate(input.voice()));
     if utterance.segments.is_empty() {
         eprintln!("warning: there is nothing to say: the input has no words");
     }
@@ -218,8 +191,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// `animate --audio`: the face's time-line for a voice recording and its transcript.
 fn run_recording(args: &Args, audio: &std::path::Path, text: &str) -> anyhow::Result<()> {
     let model = super::emotion_model()?;
-    let mut spoken = super::recording::speak_recording(audio, text, &args.voice)?;
-    let emotion = super::recording::recording_emotion(args.emotion.as_deref(), &model, &spoken)?;
+    let mut spoken = super::recording::speak_recording(audio, text, args.input.voice())?;
+    let emotion =
+        super::recording::recording_emotion(args.input.emotion.as_deref(), &model, &spoken)?;
     spoken.alignment.show_emotion(emotion);
     let utterance = Utterance::new(&spoken.alignment.documents, spoken.recording.sample_rate);
     let config = AnimationConfig {

@@ -36,98 +36,156 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(dir) = &args.obj {
         write_objs(&head, dir)?;
     }
-    let (lo, hi) = head.bounds();
-    let height_m = head
-        .landmark("head_top")
-        .zip(head.landmark("menton"))
-        .map(|(t, m)| t.y - m.y);
-    let mut region_counts: BTreeMap<&str, usize> = BTreeMap::new();
-    for r in &head.regions.labels {
-        *region_counts.entry(r.name()).or_default() += 1;
-    }
-    let on_jaw = head
-        .regions
-        .mandible_weight
-        .iter()
-        .filter(|&&w| w >= 0.5)
-        .count();
-
+    let summary = Summary::of(&head, load_ms);
     if args.json {
-        let landmarks: BTreeMap<&str, serde_json::Value> = head
-            .landmarks
-            .iter()
-            .map(|(name, l)| {
-                (
-                    name.as_str(),
-                    serde_json::json!({
-                        "position_mm": mm(l.position),
-                        "mesh": l.mesh,
-                        "vertex": l.vertex,
-                        "node": head.landmark_nodes.get(name),
-                    }),
-                )
-            })
-            .collect();
-        let muscles: Vec<serde_json::Value> = head
-            .muscles
-            .iter()
-            .map(|m| {
-                serde_json::json!({
-                    "name": m.control.name(),
-                    "kind": m.kind,
-                    "bone": m.bone,
-                    "fibres": m.fibres.len(),
-                    "segments": m.fibres.iter().map(|f| f.segment_count()).sum::<usize>(),
-                    "length_mm": m.fibres.iter().map(|f| f.length()).sum::<f32>() / m.fibres.len().max(1) as f32 * 1000.0,
-                    "influenced_nodes": m.influence.len(),
-                })
-            })
-            .collect();
-        let tissue: Vec<serde_json::Value> = head
-            .bones
-            .tissue_checks
-            .iter()
-            .map(|c| {
-                serde_json::json!({
-                    "name": c.name, "landmark": c.landmark,
-                    "table_mm": c.table_m * 1000.0, "depth_mm": c.depth_m * 1000.0, "thin": c.thin,
-                })
-            })
-            .collect();
-        let out = serde_json::json!({
-            "source": head.source,
-            "load_ms": load_ms,
-            "skin": {
-                "vertices": head.skin.mesh.positions.len(),
-                "nodes": head.skin.node_count(),
-                "triangles": head.skin.triangles.len(),
-                "edges": head.skin.edges.len(),
-            },
-            "triangles": {
-                "skin": head.skin.mesh.triangles.len(),
-                "skull": head.bones.skull.mesh.triangles.len(),
-                "mandible": head.bones.mandible.mesh.triangles.len(),
-                "eye_l": head.eyes[0].mesh.triangles.len(),
-                "eye_r": head.eyes[1].mesh.triangles.len(),
-                "teeth_upper": head.teeth_upper.mesh.triangles.len(),
-                "teeth_lower": head.teeth_lower.mesh.triangles.len(),
-                "tongue": head.tongue.mesh.triangles.len(),
-            },
-            "bounds_mm": { "min": mm(lo), "max": mm(hi), "size": mm(hi - lo) },
-            "head_height_mm": height_m.map(|h| h * 1000.0),
-            "eyes": head.eyes.iter().map(|e| serde_json::json!({
-                "centre_mm": mm(e.centre), "radius_mm": e.radius_m * 1000.0,
-            })).collect::<Vec<_>>(),
-            "hinge_mm": { "left": mm(head.bones.hinge.left), "right": mm(head.bones.hinge.right) },
-            "regions": region_counts,
-            "nodes_on_mandible": on_jaw,
-            "landmarks": landmarks,
-            "muscles": muscles,
-            "tissue_depths": tissue,
-        });
-        outln!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        return print_json(&head, &summary);
     }
+    print_geometry(&head, &summary)?;
+    print_regions_and_tissue(&head, &summary)?;
+    print_muscles(&head)?;
+    print_landmarks(&head)?;
+    if let Some(dir) = &args.obj {
+        outln!("wrote OBJ files to {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The measures both outputs give.
+struct Summary {
+    load_ms: f64,
+    lo: glam::Vec3,
+    hi: glam::Vec3,
+    /// From `head_top` to `menton`, metres.
+    height_m: Option<f32>,
+    /// Skin nodes per region.
+    region_counts: BTreeMap<&'static str, usize>,
+    /// Skin nodes that move with the mandible (weight ≥ 0.5).
+    on_jaw: usize,
+}
+
+impl Summary {
+    fn of(head: &HeadModel, load_ms: f64) -> Summary {
+        let (lo, hi) = head.bounds();
+        let height_m = head
+            .landmark("head_top")
+            .zip(head.landmark("menton"))
+            .map(|(t, m)| t.y - m.y);
+        let mut region_counts: BTreeMap<&'static str, usize> = BTreeMap::new();
+        for r in &head.regions.labels {
+            *region_counts.entry(r.name()).or_default() += 1;
+        }
+        let on_jaw = head
+            .regions
+            .mandible_weight
+            .iter()
+            .filter(|&&w| w >= 0.5)
+            .count();
+        Summary {
+            load_ms,
+            lo,
+            hi,
+            height_m,
+            region_counts,
+            on_jaw,
+        }
+    }
+}
+
+/// `--json`: every count and measure in millimetres.
+fn print_json(head: &HeadModel, summary: &Summary) -> anyhow::Result<()> {
+    let &Summary {
+        load_ms,
+        lo,
+        hi,
+        height_m,
+        ref region_counts,
+        on_jaw,
+    } = summary;
+    let landmarks: BTreeMap<&str, serde_json::Value> = head
+        .landmarks
+        .iter()
+        .map(|(name, l)| {
+            (
+                name.as_str(),
+                serde_json::json!({
+                    "position_mm": mm(l.position),
+                    "mesh": l.mesh,
+                    "vertex": l.vertex,
+                    "node": head.landmark_nodes.get(name),
+                }),
+            )
+        })
+        .collect();
+    let muscles: Vec<serde_json::Value> = head
+        .muscles
+        .iter()
+        .map(|m| {
+            serde_json::json!({
+                "name": m.control.name(),
+                "kind": m.kind,
+                "bone": m.bone,
+                "fibres": m.fibres.len(),
+                "segments": m.fibres.iter().map(|f| f.segment_count()).sum::<usize>(),
+                "length_mm": m.fibres.iter().map(|f| f.length()).sum::<f32>() / m.fibres.len().max(1) as f32 * 1000.0,
+                "influenced_nodes": m.influence.len(),
+            })
+        })
+        .collect();
+    let tissue: Vec<serde_json::Value> = head
+        .bones
+        .tissue_checks
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "name": c.name, "landmark": c.landmark,
+                "table_mm": c.table_m * 1000.0, "depth_mm": c.depth_m * 1000.0, "thin": c.thin,
+            })
+        })
+        .collect();
+    let out = serde_json::json!({
+        "source": head.source,
+        "load_ms": load_ms,
+        "skin": {
+            "vertices": head.skin.mesh.positions.len(),
+            "nodes": head.skin.node_count(),
+            "triangles": head.skin.triangles.len(),
+            "edges": head.skin.edges.len(),
+        },
+        "triangles": {
+            "skin": head.skin.mesh.triangles.len(),
+            "skull": head.bones.skull.mesh.triangles.len(),
+            "mandible": head.bones.mandible.mesh.triangles.len(),
+            "eye_l": head.eyes[0].mesh.triangles.len(),
+            "eye_r": head.eyes[1].mesh.triangles.len(),
+            "teeth_upper": head.teeth_upper.mesh.triangles.len(),
+            "teeth_lower": head.teeth_lower.mesh.triangles.len(),
+            "tongue": head.tongue.mesh.triangles.len(),
+        },
+        "bounds_mm": { "min": mm(lo), "max": mm(hi), "size": mm(hi - lo) },
+        "head_height_mm": height_m.map(|h| h * 1000.0),
+        "eyes": head.eyes.iter().map(|e| serde_json::json!({
+            "centre_mm": mm(e.centre), "radius_mm": e.radius_m * 1000.0,
+        })).collect::<Vec<_>>(),
+        "hinge_mm": { "left": mm(head.bones.hinge.left), "right": mm(head.bones.hinge.right) },
+        "regions": region_counts,
+        "nodes_on_mandible": on_jaw,
+        "landmarks": landmarks,
+        "muscles": muscles,
+        "tissue_depths": tissue,
+    });
+    outln!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// The skin, the bounding box, the eyes, teeth, tongue and bones.
+fn print_geometry(head: &HeadModel, summary: &Summary) -> anyhow::Result<()> {
+    let &Summary {
+        load_ms,
+        lo,
+        hi,
+        height_m,
+        ..
+    } = summary;
 
     outln!("head: {} (built in {load_ms:.1} ms)", head.source);
     outln!(
@@ -177,6 +235,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         head.bones.mandible.mesh.positions.len(),
         head.bones.mandible.mesh.triangles.len(),
     );
+    Ok(())
+}
+
+/// The skin's regions and the tissue depths reached.
+fn print_regions_and_tissue(head: &HeadModel, summary: &Summary) -> anyhow::Result<()> {
+    let &Summary {
+        ref region_counts,
+        on_jaw,
+        ..
+    } = summary;
     outln!("skin nodes on the mandible (weight >= 0.5): {on_jaw}");
     outln!("regions:");
     for r in Region::ALL {
@@ -197,6 +265,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if c.thin { "  (thin tissue)" } else { "" }
         );
     }
+    Ok(())
+}
+
+/// The muscles: kind, fibres, length, bone and the nodes each moves.
+fn print_muscles(head: &HeadModel) -> anyhow::Result<()> {
     outln!("muscles: {}", head.muscles.len());
     for m in &head.muscles {
         let len = m.fibres.iter().map(|f| f.length()).sum::<f32>() / m.fibres.len().max(1) as f32;
@@ -212,6 +285,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             m.influence.len()
         );
     }
+    Ok(())
+}
+
+/// Every landmark and where it is.
+fn print_landmarks(head: &HeadModel) -> anyhow::Result<()> {
     outln!("landmarks: {} found", head.landmarks.len());
     for (name, l) in &head.landmarks {
         let [x, y, z] = mm(l.position);
@@ -220,9 +298,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => "inside the head".to_string(),
         };
         outln!("  {name:<20} ({x:>6.1}, {y:>6.1}, {z:>6.1}) mm  {at}");
-    }
-    if let Some(dir) = &args.obj {
-        outln!("wrote OBJ files to {}", dir.display());
     }
     Ok(())
 }

@@ -28,6 +28,7 @@ mod app;
 mod emotions;
 mod expression;
 mod head;
+mod input;
 mod maryxml;
 mod record;
 mod recording;
@@ -71,7 +72,18 @@ enum Command {
 
 /// Parses the command line, runs the command and turns errors into an exit status.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // A value that our own parser refused (`--input html`): its message, on one line, as
+        // for every other error of ours.
+        Err(err) if err.kind() == clap::error::ErrorKind::ValueValidation => {
+            let why = std::error::Error::source(&err)
+                .map_or_else(|| err.to_string(), |cause| cause.to_string());
+            eprintln!("error: {}", talking_head::limits::tidy_message(&why));
+            return ExitCode::FAILURE;
+        }
+        Err(err) => err.exit(),
+    };
     let result = match cli.command {
         Some(Command::App(args)) => app::run(args),
         Some(Command::Align(args)) => align::run(args),

@@ -1,6 +1,7 @@
 //! `talking-head record TEXT --out FILE`: renders an utterance (or a demo script) offline,
 //! frame by frame, into an MP4 with its sound, a folder of PNG frames with a WAV, or a WAV.
 
+use super::input::{Input, InputArgs};
 use anyhow::bail;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,16 +15,22 @@ use talking_head::render::CameraPreset;
 
 /// Arguments of `talking-head record`.
 #[derive(Debug, clap::Args)]
+#[command(
+    mut_arg("text", |a| a.required_unless_present_any(["script", "file", "text_option"])),
+    mut_arg("input", |a| a
+        .default_value("text")
+        .help("How the text is marked up: text (default), ssml or emotionml")),
+)]
 pub struct Args {
-    /// What to say (or use --script / --file).
-    #[arg(allow_hyphen_values = true, required_unless_present_any = ["script", "file", "text_option"])]
-    text: Option<String>,
+    #[command(flatten)]
+    input: InputArgs,
     /// The text as an option (the same as TEXT; with --audio, the recording's transcript).
     #[arg(long = "text", value_name = "TEXT", allow_hyphen_values = true, conflicts_with_all = ["text", "file", "script"])]
     text_option: Option<String>,
     /// A voice recording of the text (WAV, FLAC, MP3 or Ogg Vorbis): the face speaks it,
     /// lip-synced from the recording and its transcript, and the recording is the video's
-    /// sound, untouched (the video lasts as long as the recording).
+    /// sound, untouched (the video lasts as long as the recording); `--emotion auto` then
+    /// estimates the emotion from the speaker's pitch and tempo.
     #[arg(long, value_name = "FILE", conflicts_with = "script")]
     audio: Option<PathBuf>,
     /// The output: `.mp4` (video with sound, needs ffmpeg), a folder name without an extension
@@ -33,19 +40,6 @@ pub struct Args {
     /// A demo script (TOML: parts with text, emotions and pauses).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["text", "file"])]
     script: Option<PathBuf>,
-    /// Read the text (or SSML, EmotionML) from this file.
-    #[arg(long, value_name = "FILE", conflicts_with = "text")]
-    file: Option<PathBuf>,
-    /// The emotion: a word, `a=..,e=..[,p=..]` or `r=..,w=..`; with --audio, `auto` estimates
-    /// it from the speaker's pitch and tempo.
-    #[arg(long, allow_hyphen_values = true)]
-    emotion: Option<String>,
-    /// The voice: kal (default), ked, formant, formant-low, formant-high.
-    #[arg(long)]
-    voice: Option<String>,
-    /// How the text is marked up: text (default), ssml or emotionml.
-    #[arg(long, default_value = "text")]
-    input: String,
     /// Frame size.
     #[arg(long, default_value = "1280x720", value_name = "WxH")]
     size: String,
@@ -109,7 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fps: args.fps,
         camera,
         background,
-        voice: args.voice.clone(),
+        voice: args.input.voice.clone(),
         seed: args.seed,
         quality: args.quality.parse()?,
         ..RecordSettings::default()
@@ -125,43 +119,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         .into());
     }
-    if !matches!(args.input.as_str(), "text" | "ssml" | "emotionml") {
+    let input = &args.input;
+    if !matches!(input.input, Input::Text | Input::Ssml | Input::Emotionml) {
         bail!(
             "--input `{}` is not one of text, ssml, emotionml",
-            args.input
+            input.input.name()
         );
     }
     let model = super::emotion_model()?;
     if let Some(audio) = &args.audio {
-        let text = super::say::read_text(
-            args.text.as_deref().or(args.text_option.as_deref()),
-            args.file.as_deref(),
-        )?;
+        let text = input.read(args.text_option.as_deref())?;
         return record_recording(&args, &settings, &model, audio, &text);
     }
-    if let Some(e) = &args.emotion {
-        if e.trim() == "auto" {
-            bail!("--emotion auto reads the emotion from a recording: give one with --audio FILE");
-        }
+    input.refuse_auto_emotion()?;
+    if let Some(e) = &input.emotion {
         model.parse_point(e)?;
     }
-    let script = match (&args.script, &args.file, &args.text) {
-        (Some(path), _, _) => {
+    let script = match &args.script {
+        Some(path) => {
             let mut s = Script::load(path)?;
-            if args.emotion.is_some() {
-                s.emotion = args.emotion.clone();
+            if input.emotion.is_some() {
+                s.emotion = input.emotion.clone();
             }
             s
         }
-        (None, Some(path), _) => {
-            let text = talking_head::limits::read_text_file(path)?;
-            Script::single(&text, &args.input, args.emotion.as_deref())
+        None if input.text.is_none() && input.file.is_none() => {
+            bail!("nothing to record: give a TEXT, --file or --script")
         }
-        (None, None, Some(text)) => {
-            let text = super::say::read_text(Some(text), None)?;
-            Script::single(&text, &args.input, args.emotion.as_deref())
-        }
-        (None, None, None) => bail!("nothing to record: give a TEXT, --file or --script"),
+        None => Script::single(
+            &input.read(None)?,
+            &input.input.name(),
+            input.emotion.as_deref(),
+        ),
     };
 
     let interrupted = on_interrupt();
@@ -183,7 +172,8 @@ fn record_recording(
         .as_deref()
         .unwrap_or(talking_head::speech::voice::DEFAULT_VOICE);
     let mut spoken = super::recording::speak_recording(audio, text, voice)?;
-    let emotion = super::recording::recording_emotion(args.emotion.as_deref(), model, &spoken)?;
+    let emotion =
+        super::recording::recording_emotion(args.input.emotion.as_deref(), model, &spoken)?;
     spoken.alignment.show_emotion(emotion);
     let mono = spoken.recording.mono();
     let utterance =

@@ -31,7 +31,7 @@ impl TranscriptArgs {
         if self.transcript.is_none() && self.transcript_file.is_none() {
             anyhow::bail!("give the recording's transcript with --text TEXT or --file TRANSCRIPT");
         }
-        super::say::read_text(self.transcript.as_deref(), self.transcript_file.as_deref())
+        super::input::read_text(self.transcript.as_deref(), self.transcript_file.as_deref())
     }
 }
 

@@ -8,18 +8,20 @@
 //! the rest is still being made. Without an audio device the command says so and, given
 //! `--wav`, still writes the file.
 
+use super::input::InputArgs;
 use anyhow::{anyhow, bail, Context};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+use talking_head::audio::ring::StreamWriter;
 use talking_head::audio::wav::{write_wav, OUTPUT_RATES};
 use talking_head::audio::{Output, Pace};
 use talking_head::emotion::EmotionPoint;
-use talking_head::limits;
 use talking_head::speech::frontend::sentence_documents;
 use talking_head::speech::input::InputFormat;
 use talking_head::speech::synth::open::open_voice;
-use talking_head::speech::synth::Pcm;
+use talking_head::speech::synth::{Pcm, Synthesizer};
 use talking_head::speech::voice::VoiceProsody;
 use talking_head::speech::{Segment, SpeechBudget};
 
@@ -36,26 +38,10 @@ pub enum Audio {
 
 /// Arguments of `talking-head say`.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("text", |a| a.required_unless_present("file")))]
 pub struct Args {
-    /// The text to speak, or `-` to read it from standard input.
-    #[arg(allow_hyphen_values = true, required_unless_present = "file")]
-    text: Option<String>,
-    /// Read the input from this file instead (a text, SSML, EmotionML or MaryXML document).
-    #[arg(long, conflicts_with = "text")]
-    file: Option<PathBuf>,
-    /// The emotion: a word (`upset`), coordinates (`a=25,e=-50[,p=10]`) or the disc's polar
-    /// form (`r=55.9,w=296.6`). Markup may change it; MaryXML input keeps its own.
-    #[arg(long, allow_hyphen_values = true)]
-    emotion: Option<String>,
-    /// What the input is: `auto` (default: markup is recognised by its root element, anything
-    /// else is text), `text` (`{joy}` switches the emotion inline), `ssml`, `emotionml` or
-    /// `maryxml`.
-    #[arg(long, default_value = "auto")]
-    input: String,
-    /// The voice: `kal` (default) or `ked` (diphone voices, from Debian's Festvox packages), or
-    /// `formant`, `formant-low`, `formant-high` (our formant synthesizer, no data needed).
-    #[arg(long, default_value = talking_head::speech::voice::DEFAULT_VOICE)]
-    voice: String,
+    #[command(flatten)]
+    input: InputArgs,
     /// Also write the speech to this WAV file (16-bit mono).
     #[arg(long)]
     wav: Option<PathBuf>,
@@ -73,29 +59,6 @@ pub struct Args {
 /// Seconds of audio the queue to the device holds.
 const QUEUE_SECONDS: usize = 4;
 
-fn read_input(args: &Args) -> anyhow::Result<String> {
-    read_text(args.text.as_deref(), args.file.as_deref())
-}
-
-/// The input text: a file's contents, standard input for `-`, or the text itself; each at
-/// most `limits::MAX_INPUT_BYTES`, read with that bound.
-pub(crate) fn read_text(
-    text: Option<&str>,
-    file: Option<&std::path::Path>,
-) -> anyhow::Result<String> {
-    if let Some(path) = file {
-        return Ok(limits::read_text_file(path)?);
-    }
-    match text {
-        Some("-") => Ok(limits::read_stdin_text()?),
-        Some(t) => {
-            limits::check_text_size(t, "the TEXT argument")?;
-            Ok(t.to_string())
-        }
-        None => bail!("give a TEXT to say, or --file"),
-    }
-}
-
 /// The sentences to synthesize, one segment run each, produced lazily.
 type Sentences = Box<dyn Iterator<Item = (Vec<Segment>, Vec<String>)> + Send>;
 
@@ -111,6 +74,43 @@ fn sentences(
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
+    check_outputs(&args)?;
+    let input = read_input(&args.input)?;
+    let (runs, front_end_done, voice) = load_voice_while_parsing(&input, started)?;
+    let mut times = Times {
+        front_end_done,
+        voice_done: started.elapsed(),
+        ..Times::default()
+    };
+    let rate = voice.sample_rate();
+    let (output, writer) = open_output(args.audio, args.wav.as_deref(), rate)?;
+    let worker = start_tts(runs, voice, writer, args.wav.is_some(), started)?;
+    times.first_sample = wait_for_first_sample(output.as_ref(), started);
+    let (samples, ready) = worker
+        .join()
+        .map_err(|_| anyhow!("the synthesis thread failed unexpectedly"))??;
+    if let Some(o) = output {
+        o.wait()?;
+    }
+    if ready.is_empty() {
+        eprintln!("warning: there is nothing to say: the input has no words");
+    }
+    if let Some(path) = &args.wav {
+        let pcm = Pcm {
+            sample_rate: rate,
+            samples,
+        };
+        write_wav(path, &pcm, Some(args.rate))?;
+    }
+    times.ready = ready;
+    if args.timing {
+        times.print();
+    }
+    Ok(())
+}
+
+/// Refuses output options that cannot work, before any work starts.
+fn check_outputs(args: &Args) -> anyhow::Result<()> {
     if args.wav.is_some() && !OUTPUT_RATES.contains(&args.rate) {
         bail!(
             "--rate {} is not offered; use one of {}",
@@ -125,26 +125,48 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.audio == Audio::None && args.wav.is_none() {
         bail!("with --audio none there is nothing to do: add --wav FILE");
     }
-    let text = read_input(&args)?;
-    let format = match args.input.as_str() {
-        "auto" => InputFormat::detect(&text),
-        other => other.parse()?,
-    };
-    if format == InputFormat::MaryXml && args.emotion.is_some() {
-        eprintln!("warning: a MaryXML document keeps its own emotion; --emotion is not used");
-    }
-    let emotion = match &args.emotion {
-        Some(spec) => super::emotion_model()?.parse_point(spec)?,
-        None => EmotionPoint::NEUTRAL,
-    };
-    let prosody = talking_head::speech::voice::VoiceProsody::builtin(&args.voice)?;
-    // The voice data loads while the front end reads the input.
-    let voice_name = args.voice.clone();
+    Ok(())
+}
+
+/// The input as read: its text, format and emotion, and the voice asked for.
+struct ReadInput {
+    text: String,
+    format: InputFormat,
+    emotion: EmotionPoint,
+    prosody: VoiceProsody,
+    voice: String,
+}
+
+fn read_input(input: &InputArgs) -> anyhow::Result<ReadInput> {
+    let text = input.read(None)?;
+    let format = input.input.format(&text);
+    let emotion = input.emotion_point(format, None)?;
+    let prosody = VoiceProsody::builtin(input.voice())?;
+    Ok(ReadInput {
+        text,
+        format,
+        emotion,
+        prosody,
+        voice: input.voice().to_string(),
+    })
+}
+
+/// The voice that speaks.
+type Voice = Box<dyn Synthesizer>;
+
+/// Starts the front end on the input while a "voice-load" thread loads the voice; a voice
+/// that falls back to another (with a note) has the input realised again for its pitch
+/// range. Also gives when, after `started`, the front end had the input.
+fn load_voice_while_parsing(
+    input: &ReadInput,
+    started: Instant,
+) -> anyhow::Result<(Sentences, Duration, Voice)> {
+    let voice_name = input.voice.clone();
     let loader = std::thread::Builder::new()
         .name("voice-load".into())
         .spawn(move || open_voice(&voice_name))
         .context("cannot start a thread")?;
-    let mut runs = sentences(&text, format, &emotion, &prosody)?;
+    let mut runs = sentences(&input.text, input.format, &input.emotion, &input.prosody)?;
     let front_end_done = started.elapsed();
     let opened = loader
         .join()
@@ -156,15 +178,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         eprintln!("note: {note}");
         // The voice that speaks has its own pitch range: realise the input again for it.
         let prosody = VoiceProsody::builtin(opened.name())?;
-        runs = sentences(&text, format, &emotion, &prosody)?;
+        runs = sentences(&input.text, input.format, &input.emotion, &prosody)?;
     }
-    let voice = opened.voice;
-    let voice_done = started.elapsed();
-    let rate = voice.sample_rate();
+    Ok((runs, front_end_done, opened.voice))
+}
 
-    // The output, if any.
+/// The device (or mock) the speech plays on, and the writer into its queue; none with
+/// `--audio none`, or without a device when `--wav` still has somewhere to go.
+fn open_output(
+    audio: Audio,
+    wav: Option<&Path>,
+    rate: u32,
+) -> anyhow::Result<(Option<Output>, Option<StreamWriter>)> {
     let capacity = rate as usize * QUEUE_SECONDS;
-    let (output, writer) = match args.audio {
+    Ok(match audio {
         Audio::None => (None, None),
         Audio::Mock => {
             let (o, w) = Output::mock(rate, Pace::RealTime, capacity)?;
@@ -172,7 +199,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         Audio::Device => match Output::open_default(rate, capacity) {
             Ok((o, w)) => (Some(o), Some(w)),
-            Err(e) => match &args.wav {
+            Err(e) => match wav {
                 Some(path) => {
                     eprintln!("note: {e}; writing {} only", path.display());
                     (None, None)
@@ -180,13 +207,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 None => bail!("{e}; to write the speech to a file instead, add --wav FILE"),
             },
         },
-    };
-    let keep = args.wav.is_some();
+    })
+}
 
-    // The "tts" worker: sentence by sentence into the queue (and the file's buffer).
-    let worker = std::thread::Builder::new()
+/// What the "tts" worker gives back: every sample (when they are kept for the WAV) and when
+/// each sentence was ready.
+type Synthesized = (Vec<f32>, Vec<Duration>);
+
+/// The "tts" worker: sentence by sentence into the queue (and, with `keep`, the file's buffer).
+fn start_tts(
+    runs: Sentences,
+    voice: Voice,
+    writer: Option<StreamWriter>,
+    keep: bool,
+    started: Instant,
+) -> anyhow::Result<JoinHandle<anyhow::Result<Synthesized>>> {
+    std::thread::Builder::new()
         .name("tts".into())
-        .spawn(move || -> anyhow::Result<(Vec<f32>, Vec<Duration>)> {
+        .spawn(move || -> anyhow::Result<Synthesized> {
             let mut writer = writer;
             let cancel = AtomicBool::new(false);
             let mut all = Vec::new();
@@ -210,47 +248,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             drop(writer);
             Ok((all, ready))
         })
-        .context("cannot start the synthesis thread")?;
+        .context("cannot start the synthesis thread")
+}
 
-    // Wait for the first sample to play (or for the stream to end with nothing to play: the
-    // worker drops its writer when it is done or fails).
-    let mut first_sample = None;
-    if let Some(o) = &output {
-        let clock = o.clock();
-        while clock.samples_played() == 0 && !o.is_done() {
-            std::thread::sleep(Duration::from_micros(250));
-        }
-        if clock.samples_played() > 0 {
-            first_sample = Some(started.elapsed());
-        }
+/// Waits for the first sample to play (or for the stream to end with nothing to play: the
+/// worker drops its writer when it is done or fails); when it played, after `started`.
+fn wait_for_first_sample(output: Option<&Output>, started: Instant) -> Option<Duration> {
+    let o = output?;
+    let clock = o.clock();
+    while clock.samples_played() == 0 && !o.is_done() {
+        std::thread::sleep(Duration::from_micros(250));
     }
-    let (samples, ready) = worker
-        .join()
-        .map_err(|_| anyhow!("the synthesis thread failed unexpectedly"))??;
-    if let Some(o) = output {
-        o.wait()?;
-    }
-    if ready.is_empty() {
-        eprintln!("warning: there is nothing to say: the input has no words");
-    }
-    if let Some(path) = &args.wav {
-        let pcm = Pcm {
-            sample_rate: rate,
-            samples,
-        };
-        write_wav(path, &pcm, Some(args.rate))?;
-    }
-    if args.timing {
+    (clock.samples_played() > 0).then(|| started.elapsed())
+}
+
+/// When each stage was done, after the start (`--timing`).
+#[derive(Default)]
+struct Times {
+    front_end_done: Duration,
+    voice_done: Duration,
+    first_sample: Option<Duration>,
+    ready: Vec<Duration>,
+}
+
+impl Times {
+    fn print(&self) {
         let ms = |d: Duration| d.as_secs_f64() * 1000.0;
         eprintln!(
             "timing: front end {:.1} ms, voice loaded {:.1} ms, first sentence synthesized {:.1} ms, {} sentences by {:.1} ms{}",
-            ms(front_end_done),
-            ms(voice_done),
-            ready.first().map_or(0.0, |d| ms(*d)),
-            ready.len(),
-            ready.last().map_or(0.0, |d| ms(*d)),
-            first_sample.map_or(String::new(), |d| format!(", first sample played {:.1} ms", ms(d)))
+            ms(self.front_end_done),
+            ms(self.voice_done),
+            self.ready.first().map_or(0.0, |d| ms(*d)),
+            self.ready.len(),
+            self.ready.last().map_or(0.0, |d| ms(*d)),
+            self.first_sample
+                .map_or(String::new(), |d| format!(", first sample played {:.1} ms", ms(d)))
         );
     }
-    Ok(())
 }
