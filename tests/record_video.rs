@@ -2,6 +2,9 @@
 //! that move with speech and hold still in a pause, identical output for identical input,
 //! breathing that follows activation, and clear errors that leave no half-written file.
 
+mod common;
+
+use common::cli::{stderr, talking_head_with, temp};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use talking_head::audio::wav::read_wav;
@@ -9,25 +12,6 @@ use talking_head::controls::Control;
 use talking_head::emotion::EmotionModel;
 use talking_head::record::pipeline::{Plan, RecordSettings};
 use talking_head::record::script::Script;
-
-fn talking_head(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_talking-head"));
-    c.args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("the binary runs")
-}
-
-fn stderr(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("th-record-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
 
 fn write(path: &Path, text: &str) {
     std::fs::write(path, text).expect("write");
@@ -47,7 +31,7 @@ fn frames_in(folder: &Path) -> Vec<PathBuf> {
 fn record(args: &[&str]) -> std::process::Output {
     let mut all = vec!["record", "--quiet", "--size", "160x120"];
     all.extend_from_slice(args);
-    talking_head(&all, &[])
+    talking_head_with(&all, &[], None)
 }
 
 #[test]
@@ -238,7 +222,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
     ] {
         let mut all = vec!["record", "--quiet"];
         all.extend_from_slice(&args);
-        let o = talking_head(&all, &[]);
+        let o = talking_head_with(&all, &[], None);
         assert!(!o.status.success());
         assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
         assert_eq!(
@@ -250,7 +234,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
     }
     // ffmpeg missing.
     let video = temp("missing.mp4");
-    let o = talking_head(
+    let o = talking_head_with(
         &[
             "record",
             "Hi.",
@@ -259,6 +243,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
             video.to_str().expect("path"),
         ],
         &[("TALKING_HEAD_FFMPEG", "/no/such/ffmpeg")],
+        None,
     );
     assert!(!o.status.success());
     assert!(
@@ -278,7 +263,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
         .status()
         .expect("chmod");
     let video = temp("broken.mp4");
-    let o = talking_head(
+    let o = talking_head_with(
         &[
             "record",
             "Hi.",
@@ -289,6 +274,7 @@ fn bad_outputs_are_clear_errors_and_leave_no_file() {
             video.to_str().expect("path"),
         ],
         &[("TALKING_HEAD_FFMPEG", fake.to_str().expect("path"))],
+        None,
     );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("disk full"), "{}", stderr(&o));
@@ -355,4 +341,51 @@ fn ctrl_c_stops_a_recording_and_leaves_nothing_behind() {
         .map(|e| e.file_name())
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn a_simulation_step_the_animation_is_not_made_for_is_refused_and_leaves_no_file() {
+    use std::sync::Arc;
+    use talking_head::face::sim::params::Physics;
+    use talking_head::face::{HeadModel, Simulator};
+    use talking_head::record::encode::Sink;
+    use talking_head::record::pipeline::{render_plan, FrameRenderer};
+    use talking_head::record::progress::Progress;
+    use talking_head::record::RecordError;
+
+    let model = EmotionModel::builtin().expect("emotions");
+    let settings = RecordSettings {
+        width: 160,
+        height: 120,
+        voice: Some("formant".into()),
+        ..RecordSettings::default()
+    };
+    let script = Script::parse("[[part]]\npause_ms = 200\n", "short.toml").expect("script");
+    let plan = Plan::new(&script, &settings, &model).expect("plan");
+    let head = Arc::new(HeadModel::builtin().expect("head"));
+    // `[solver] step_ms` edited from 25 to 20 in the physics.
+    let mut physics = Physics::builtin().expect("physics");
+    physics.solver.step_ms = 20.0;
+    let mut sim = Simulator::with_physics(head.clone(), physics).expect("simulator");
+    let out = temp("twenty-ms");
+    let sink = Sink::open(&out, 160, 120, settings.fps, &plan.audio).expect("sink");
+    let mut frames = FrameRenderer::new(head, &settings).expect("renderer");
+    let mut progress = Progress::new(plan.frame_count(settings.fps), true);
+    let err = render_plan(
+        &plan,
+        &settings,
+        &mut sim,
+        &mut frames,
+        sink,
+        &mut progress,
+        &|| false,
+    )
+    .expect_err("a 20 ms simulation cannot drive the 25 ms animation");
+    assert!(
+        matches!(err, RecordError::StepMismatch { simulation_ms, animation_ms }
+            if (simulation_ms - 20.0).abs() < 1e-6 && animation_ms == 25.0),
+        "{err}"
+    );
+    assert!(err.to_string().contains("step_ms"), "{err}");
+    assert!(!out.exists(), "no output is left behind");
 }
