@@ -11,7 +11,7 @@
 
 use super::emotion_track::EmotionTrack;
 use super::rng::SplitMix64;
-use super::utterance::Utterance;
+use super::utterance::{Accent, PhraseInfo, SentenceInfo, Utterance};
 use super::AnimationError;
 use crate::emotion::EmotionPoint;
 use serde::Deserialize;
@@ -291,6 +291,168 @@ pub struct Behaviour {
     params: Arc<BehaviourParams>,
 }
 
+/// The gestures planned so far, sentence by sentence, phrase by phrase.
+struct Gestures<'a> {
+    p: &'a BehaviourParams,
+    emotion: &'a EmotionTrack,
+    brows: Vec<Pulse>,
+    question_brows: Vec<Pulse>,
+    nods: Vec<Pulse>,
+    /// Times of the blinks at phrase boundaries.
+    voluntary: Vec<f64>,
+    fixations: Vec<Fixation>,
+    forward: Vec<(f64, f64)>,
+}
+
+impl Gestures<'_> {
+    /// The end of a question: from its nuclear rise (or the last stretch) on, the gaze is on
+    /// the listener, and a rising end raises the brows with the pitch. Returns where that
+    /// stretch starts, if the sentence is a question.
+    fn question_end(&mut self, s: &SentenceInfo) -> Option<f64> {
+        let p = self.p;
+        if !s.kind.is_question() {
+            return None;
+        }
+        let last_accent = s
+            .phrases
+            .iter()
+            .rev()
+            .find_map(|ph| ph.accents.last())
+            .map(|a| a.syllable_start_ms);
+        let from = (s.speech_end_ms - p.gaze.question_forward_ms)
+            .min(last_accent.unwrap_or(f64::INFINITY))
+            .max(s.start_ms);
+        self.forward.push((from, s.end_ms + p.gaze.shift_ms));
+        if let Some(last) = s.phrases.iter().rev().find(|ph| ph.end_ms > ph.start_ms) {
+            if last.rises() {
+                let rise_from = last_accent.unwrap_or(from).max(last.start_ms);
+                let gain = p.gain(&self.emotion.point_at(rise_from));
+                self.question_brows.push(Pulse {
+                    onset_ms: rise_from,
+                    rise_ms: (last.end_ms - rise_from).max(p.brows.rise_ms),
+                    hold_ms: last.pause_ms.min(200.0),
+                    fall_ms: p.brows.fall_ms,
+                    amplitude: p.brows.question_rise * gain,
+                });
+            }
+        }
+        Some(from)
+    }
+
+    /// An accent: a brow raise, and a nod on the nuclear accent (on others by chance).
+    fn accent(&mut self, a: &Accent, rng: &mut SplitMix64) {
+        let p = self.p;
+        let gain = p.gain(&self.emotion.point_at(a.syllable_start_ms));
+        let amp = if a.nuclear {
+            p.brows.nuclear
+        } else {
+            p.brows.accent
+        };
+        self.brows.push(Pulse {
+            onset_ms: a.syllable_start_ms - p.brows.lead_ms,
+            rise_ms: p.brows.rise_ms,
+            hold_ms: p.brows.hold_ms,
+            fall_ms: p.brows.fall_ms,
+            amplitude: amp * gain,
+        });
+        let nod = a.nuclear || rng.chance(p.nods.probability);
+        if nod {
+            let amp = if a.nuclear {
+                p.nods.nuclear
+            } else {
+                p.nods.accent
+            };
+            self.nods.push(Pulse {
+                onset_ms: a.nucleus_start_ms - p.nods.down_ms,
+                rise_ms: p.nods.down_ms,
+                hold_ms: 0.0,
+                fall_ms: p.nods.up_ms,
+                amplitude: amp * gain,
+            });
+        }
+    }
+
+    /// A glance away at the phrase start, back to the listener after a while; never into a
+    /// question's end.
+    fn glance(&mut self, ph: &PhraseInfo, question_from: Option<f64>, rng: &mut SplitMix64) {
+        let p = self.p;
+        if ph.end_ms > ph.start_ms && rng.chance(p.gaze.away_probability) {
+            let side = if rng.chance(0.5) { 1.0 } else { -1.0 };
+            let gain = p.gain(&self.emotion.point_at(ph.start_ms));
+            let yaw = side * p.gaze.away_yaw * rng.range(0.6, 1.0) as f32 * gain;
+            let pitch = p.gaze.away_pitch * rng.range(-1.0, 1.0) as f32 * gain;
+            let mut back = (ph.start_ms + p.gaze.away_ms).min(ph.end_ms);
+            if let Some(q) = question_from {
+                back = back.min(q - p.gaze.shift_ms);
+            }
+            if back - ph.start_ms >= 2.0 * p.gaze.shift_ms {
+                self.fixations.push(Fixation {
+                    at_ms: ph.start_ms,
+                    yaw,
+                    pitch,
+                });
+                self.fixations.push(Fixation {
+                    at_ms: back,
+                    yaw: 0.0,
+                    pitch: 0.0,
+                });
+            }
+        }
+    }
+
+    /// A blink, by chance, at the end of a phrase with a pause.
+    fn boundary_blink(&mut self, ph: &PhraseInfo, rng: &mut SplitMix64) {
+        if ph.breakindex >= 4 && ph.pause_ms > 0.0 && rng.chance(self.p.blinks.boundary_probability)
+        {
+            self.voluntary.push(ph.end_ms);
+        }
+    }
+}
+
+/// Spontaneous blinks: a Poisson process at the rate in force (speaking or not, scaled by
+/// activation), never closer than the minimum interval to another blink; with the
+/// `voluntary` ones, in time order.
+fn spontaneous_blinks(
+    utterance: &Utterance,
+    emotion: &EmotionTrack,
+    p: &BehaviourParams,
+    voluntary: &[f64],
+    rng: &mut SplitMix64,
+) -> Vec<Pulse> {
+    let end = utterance.duration_ms + p.combine.tail_ms;
+    let mut times = voluntary.to_vec();
+    let mut t = rng.range(0.0, p.blinks.min_interval_ms);
+    while t < end {
+        let per_min = if utterance.is_speaking(t) {
+            p.blinks.speaking_per_min
+        } else {
+            p.blinks.rest_per_min
+        };
+        let a = emotion.point_at(t).activation;
+        let per_min = per_min * (1.0 + p.emotion.blink_activation_gain * a / 100.0).max(0.2);
+        let wait = rng.exponential(60_000.0 / per_min);
+        t += wait.max(p.blinks.min_interval_ms);
+        if t < end
+            && times
+                .iter()
+                .all(|v| (v - t).abs() >= p.blinks.min_interval_ms)
+        {
+            times.push(t);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    times
+        .into_iter()
+        .map(|t| Pulse {
+            onset_ms: t,
+            rise_ms: p.blinks.close_ms,
+            hold_ms: p.blinks.closed_ms,
+            fall_ms: p.blinks.open_ms,
+            amplitude: 1.0,
+        })
+        .collect()
+}
+
 impl Behaviour {
     /// Plans the gestures of an utterance under an emotion track, from a seed.
     pub fn plan(
@@ -301,143 +463,39 @@ impl Behaviour {
     ) -> Behaviour {
         let p = &*params;
         let mut rng = SplitMix64::new(seed);
-        let mut brows = Vec::new();
-        let mut question_brows = Vec::new();
-        let mut nods = Vec::new();
-        let mut voluntary: Vec<f64> = Vec::new();
-        let mut fixations = vec![Fixation {
-            at_ms: f64::NEG_INFINITY,
-            yaw: 0.0,
-            pitch: 0.0,
-        }];
-        let mut forward = Vec::new();
+        let mut g = Gestures {
+            p,
+            emotion,
+            brows: Vec::new(),
+            question_brows: Vec::new(),
+            nods: Vec::new(),
+            voluntary: Vec::new(),
+            fixations: vec![Fixation {
+                at_ms: f64::NEG_INFINITY,
+                yaw: 0.0,
+                pitch: 0.0,
+            }],
+            forward: Vec::new(),
+        };
         for s in &utterance.sentences {
-            // The end of a question: from its nuclear rise (or the last stretch) on, the gaze
-            // is on the listener, and a rising end raises the brows with the pitch.
-            let mut question_from = None;
-            if s.kind.is_question() {
-                let last_accent = s
-                    .phrases
-                    .iter()
-                    .rev()
-                    .find_map(|ph| ph.accents.last())
-                    .map(|a| a.syllable_start_ms);
-                let from = (s.speech_end_ms - p.gaze.question_forward_ms)
-                    .min(last_accent.unwrap_or(f64::INFINITY))
-                    .max(s.start_ms);
-                forward.push((from, s.end_ms + p.gaze.shift_ms));
-                question_from = Some(from);
-                if let Some(last) = s.phrases.iter().rev().find(|ph| ph.end_ms > ph.start_ms) {
-                    if last.rises() {
-                        let rise_from = last_accent.unwrap_or(from).max(last.start_ms);
-                        let gain = p.gain(&emotion.point_at(rise_from));
-                        question_brows.push(Pulse {
-                            onset_ms: rise_from,
-                            rise_ms: (last.end_ms - rise_from).max(p.brows.rise_ms),
-                            hold_ms: last.pause_ms.min(200.0),
-                            fall_ms: p.brows.fall_ms,
-                            amplitude: p.brows.question_rise * gain,
-                        });
-                    }
-                }
-            }
+            let question_from = g.question_end(s);
             for ph in &s.phrases {
                 for a in &ph.accents {
-                    let gain = p.gain(&emotion.point_at(a.syllable_start_ms));
-                    let amp = if a.nuclear {
-                        p.brows.nuclear
-                    } else {
-                        p.brows.accent
-                    };
-                    brows.push(Pulse {
-                        onset_ms: a.syllable_start_ms - p.brows.lead_ms,
-                        rise_ms: p.brows.rise_ms,
-                        hold_ms: p.brows.hold_ms,
-                        fall_ms: p.brows.fall_ms,
-                        amplitude: amp * gain,
-                    });
-                    let nod = a.nuclear || rng.chance(p.nods.probability);
-                    if nod {
-                        let amp = if a.nuclear {
-                            p.nods.nuclear
-                        } else {
-                            p.nods.accent
-                        };
-                        nods.push(Pulse {
-                            onset_ms: a.nucleus_start_ms - p.nods.down_ms,
-                            rise_ms: p.nods.down_ms,
-                            hold_ms: 0.0,
-                            fall_ms: p.nods.up_ms,
-                            amplitude: amp * gain,
-                        });
-                    }
+                    g.accent(a, &mut rng);
                 }
-                // A glance away at the phrase start, back to the listener after a while; never
-                // into a question's end.
-                if ph.end_ms > ph.start_ms && rng.chance(p.gaze.away_probability) {
-                    let side = if rng.chance(0.5) { 1.0 } else { -1.0 };
-                    let gain = p.gain(&emotion.point_at(ph.start_ms));
-                    let yaw = side * p.gaze.away_yaw * rng.range(0.6, 1.0) as f32 * gain;
-                    let pitch = p.gaze.away_pitch * rng.range(-1.0, 1.0) as f32 * gain;
-                    let mut back = (ph.start_ms + p.gaze.away_ms).min(ph.end_ms);
-                    if let Some(q) = question_from {
-                        back = back.min(q - p.gaze.shift_ms);
-                    }
-                    if back - ph.start_ms >= 2.0 * p.gaze.shift_ms {
-                        fixations.push(Fixation {
-                            at_ms: ph.start_ms,
-                            yaw,
-                            pitch,
-                        });
-                        fixations.push(Fixation {
-                            at_ms: back,
-                            yaw: 0.0,
-                            pitch: 0.0,
-                        });
-                    }
-                }
-                if ph.breakindex >= 4
-                    && ph.pause_ms > 0.0
-                    && rng.chance(p.blinks.boundary_probability)
-                {
-                    voluntary.push(ph.end_ms);
-                }
+                g.glance(ph, question_from, &mut rng);
+                g.boundary_blink(ph, &mut rng);
             }
         }
-        // Spontaneous blinks: a Poisson process at the rate in force (speaking or not, scaled
-        // by activation), never closer than the minimum interval to another blink.
-        let end = utterance.duration_ms + p.combine.tail_ms;
-        let mut times = voluntary.clone();
-        let mut t = rng.range(0.0, p.blinks.min_interval_ms);
-        while t < end {
-            let per_min = if utterance.is_speaking(t) {
-                p.blinks.speaking_per_min
-            } else {
-                p.blinks.rest_per_min
-            };
-            let a = emotion.point_at(t).activation;
-            let per_min = per_min * (1.0 + p.emotion.blink_activation_gain * a / 100.0).max(0.2);
-            let wait = rng.exponential(60_000.0 / per_min);
-            t += wait.max(p.blinks.min_interval_ms);
-            if t < end
-                && times
-                    .iter()
-                    .all(|v| (v - t).abs() >= p.blinks.min_interval_ms)
-            {
-                times.push(t);
-            }
-        }
-        times.sort_by(f64::total_cmp);
-        let blinks = times
-            .into_iter()
-            .map(|t| Pulse {
-                onset_ms: t,
-                rise_ms: p.blinks.close_ms,
-                hold_ms: p.blinks.closed_ms,
-                fall_ms: p.blinks.open_ms,
-                amplitude: 1.0,
-            })
-            .collect();
+        let blinks = spontaneous_blinks(utterance, emotion, p, &g.voluntary, &mut rng);
+        let Gestures {
+            brows,
+            question_brows,
+            nods,
+            mut fixations,
+            forward,
+            ..
+        } = g;
         fixations.sort_by(|a, b| a.at_ms.total_cmp(&b.at_ms));
         Behaviour {
             brows,

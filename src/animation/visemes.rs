@@ -213,76 +213,82 @@ fn controls_named(name: &str) -> Option<Vec<Control>> {
     Some(vec![l, r])
 }
 
-impl VisemeTable {
-    /// The table built into the program (parsed once).
-    pub fn builtin() -> Result<Arc<VisemeTable>, AnimationError> {
-        static T: OnceLock<Result<Arc<VisemeTable>, AnimationError>> = OnceLock::new();
-        T.get_or_init(|| {
-            VisemeTable::from_toml(BUILTIN_VISEMES, "assets/visemes.toml").map(Arc::new)
-        })
-        .clone()
+/// The viseme file being read, named in its errors.
+struct DataFile<'a> {
+    origin: &'a str,
+}
+
+impl DataFile<'_> {
+    fn bad(&self, message: String) -> AnimationError {
+        AnimationError::Data {
+            file: self.origin.to_string(),
+            message,
+        }
     }
 
-    /// Reads a table; `origin` names the file in errors. Every phone of the phone set must
-    /// have a viseme; unknown phones, controls and closures are errors.
-    pub fn from_toml(text: &str, origin: &str) -> Result<VisemeTable, AnimationError> {
-        let bad = |message: String| AnimationError::Data {
-            file: origin.to_string(),
-            message,
-        };
-        let doc: FileDoc = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+    /// The controls a name in the file stands for; `what` says where it stands.
+    fn resolve(&self, name: &str, what: &str) -> Result<Vec<Control>, AnimationError> {
+        controls_named(name).ok_or_else(|| {
+            self.bad(format!(
+                "{what}: unknown control `{name}`; did you mean {}?",
+                crate::controls::suggest_controls(name).join(", ")
+            ))
+        })
+    }
+
+    /// The global times: usable numbers of ms, the horizon long enough to reach neighbours.
+    fn check_times(&self, doc: &FileDoc) -> Result<(), AnimationError> {
         for (what, v) in [
             ("lead_ms", doc.lead_ms),
             ("horizon_ms", doc.horizon_ms),
             ("closure_ramp_ms", doc.closure_ramp_ms),
         ] {
             if !v.is_finite() || (what != "lead_ms" && v < 0.0) {
-                return Err(bad(format!("{what} = {v} is not a usable number of ms")));
+                return Err(self.bad(format!("{what} = {v} is not a usable number of ms")));
             }
         }
         if doc.horizon_ms < 50.0 {
-            return Err(bad(format!(
+            return Err(self.bad(format!(
                 "horizon_ms = {} is too short to reach the neighbouring segments (at least 50)",
                 doc.horizon_ms
             )));
         }
-        let resolve = |name: &str, what: &str| {
-            controls_named(name).ok_or_else(|| {
-                bad(format!(
-                    "{what}: unknown control `{name}`; did you mean {}?",
-                    crate::controls::suggest_controls(name).join(", ")
-                ))
-            })
-        };
-        // Closures.
+        Ok(())
+    }
+
+    /// The closures, and the index of each by name.
+    #[allow(clippy::type_complexity)]
+    fn closures(
+        &self,
+        file: &BTreeMap<String, FileClosure>,
+    ) -> Result<(Vec<Closure>, BTreeMap<String, usize>), AnimationError> {
         let mut closures = Vec::new();
         let mut closure_index = BTreeMap::new();
-        for (name, fc) in &doc.closures {
+        for (name, fc) in file {
             for (what, v) in [("lead_ms", fc.lead_ms), ("lag_ms", fc.lag_ms)] {
                 if !(v.is_finite() && v >= 0.0) {
-                    return Err(bad(format!(
+                    return Err(self.bad(format!(
                         "closure `{name}`: {what} = {v} must be a number ≥ 0"
                     )));
                 }
             }
             if !(0.0..=1.0).contains(&fc.core) {
-                return Err(bad(format!(
+                return Err(self.bad(format!(
                     "closure `{name}`: core = {} must be a fraction in [0, 1]",
                     fc.core
                 )));
             }
-            let mut at_most = Vec::new();
-            for (c, v) in &fc.at_most {
-                for ctl in resolve(c, &format!("closure `{name}`"))? {
-                    at_most.push((ctl, ctl.clamp(*v)));
+            let limits = |bounds: &BTreeMap<String, f32>| -> Result<_, AnimationError> {
+                let mut out = Vec::new();
+                for (c, v) in bounds {
+                    for ctl in self.resolve(c, &format!("closure `{name}`"))? {
+                        out.push((ctl, ctl.clamp(*v)));
+                    }
                 }
-            }
-            let mut at_least = Vec::new();
-            for (c, v) in &fc.at_least {
-                for ctl in resolve(c, &format!("closure `{name}`"))? {
-                    at_least.push((ctl, ctl.clamp(*v)));
-                }
-            }
+                Ok(out)
+            };
+            let at_most = limits(&fc.at_most)?;
+            let at_least = limits(&fc.at_least)?;
             closure_index.insert(name.clone(), closures.len());
             closures.push(Closure {
                 name: name.clone(),
@@ -293,22 +299,31 @@ impl VisemeTable {
                 at_least,
             });
         }
-        // The lip-sync controls: every control any viseme names.
+        Ok((closures, closure_index))
+    }
+
+    /// Every phone's entry by its position in [`Phone::ALL`] (each phone once, none missing),
+    /// and the lip-sync controls: every control any viseme names.
+    #[allow(clippy::type_complexity)]
+    fn phones<'f>(
+        &self,
+        file: &'f BTreeMap<String, FileViseme>,
+    ) -> Result<(BTreeMap<usize, &'f FileViseme>, Vec<Control>), AnimationError> {
         let mut named = std::collections::BTreeSet::new();
         let mut parsed: BTreeMap<usize, &FileViseme> = BTreeMap::new();
-        for (name, v) in &doc.phone {
-            let phone: Phone = name
-                .parse()
-                .map_err(|e: crate::speech::UnknownPhone| bad(format!("[phone.{name}]: {e}")))?;
+        for (name, v) in file {
+            let phone: Phone = name.parse().map_err(|e: crate::speech::UnknownPhone| {
+                self.bad(format!("[phone.{name}]: {e}"))
+            })?;
             let i = Phone::ALL
                 .iter()
                 .position(|p| *p == phone)
                 .unwrap_or_default();
             if parsed.insert(i, v).is_some() {
-                return Err(bad(format!("phone `{phone}` is given twice")));
+                return Err(self.bad(format!("phone `{phone}` is given twice")));
             }
             for c in v.targets.keys().chain(v.alpha_of.keys()) {
-                named.extend(resolve(c, &format!("[phone.{name}]"))?);
+                named.extend(self.resolve(c, &format!("[phone.{name}]"))?);
             }
         }
         let missing: Vec<&str> = Phone::ALL
@@ -318,33 +333,37 @@ impl VisemeTable {
             .map(|(_, p)| p.name())
             .collect();
         if !missing.is_empty() {
-            return Err(bad(format!(
-                "no viseme for the phones {}",
-                missing.join(", ")
-            )));
+            return Err(self.bad(format!("no viseme for the phones {}", missing.join(", "))));
         }
-        let controls: Vec<Control> = named.into_iter().collect();
-        // The response channels.
+        Ok((parsed, named.into_iter().collect()))
+    }
+
+    /// The response channels: lip-sync controls, each in one channel at most.
+    fn channels(
+        &self,
+        file: &BTreeMap<String, FileChannel>,
+        controls: &[Control],
+    ) -> Result<Vec<LeadChannel>, AnimationError> {
         let mut channels = Vec::new();
         let mut owner: BTreeMap<Control, String> = BTreeMap::new();
-        for (name, fc) in &doc.channels {
+        for (name, fc) in file {
             if !(fc.lead_ms.is_finite() && (0.0..=MAX_CHANNEL_LEAD_MS).contains(&fc.lead_ms)) {
-                return Err(bad(format!(
+                return Err(self.bad(format!(
                     "channel `{name}`: lead_ms = {} must be a number of ms from 0 to {MAX_CHANNEL_LEAD_MS}",
                     fc.lead_ms
                 )));
             }
             let mut members = Vec::new();
             for c in &fc.controls {
-                for ctl in resolve(c, &format!("channel `{name}`"))? {
+                for ctl in self.resolve(c, &format!("channel `{name}`"))? {
                     if !controls.contains(&ctl) {
-                        return Err(bad(format!(
+                        return Err(self.bad(format!(
                             "channel `{name}`: `{}` is not a lip-sync control (no viseme names it)",
                             ctl.name()
                         )));
                     }
                     if let Some(other) = owner.insert(ctl, name.clone()) {
-                        return Err(bad(format!(
+                        return Err(self.bad(format!(
                             "`{}` is in both channels `{other}` and `{name}`",
                             ctl.name()
                         )));
@@ -358,56 +377,89 @@ impl VisemeTable {
                 lead_ms: fc.lead_ms,
             });
         }
+        Ok(channels)
+    }
+
+    /// One phone's viseme: its targets and dominance on every lip-sync control, its closure.
+    fn viseme(
+        &self,
+        phone: Phone,
+        v: &FileViseme,
+        controls: &[Control],
+        closure_index: &BTreeMap<String, usize>,
+    ) -> Result<Viseme, AnimationError> {
         let column = |c: Control| controls.iter().position(|x| *x == c).unwrap_or_default();
+        let check = |what: &str, x: f64, lo: f64| {
+            if x.is_finite() && x >= lo {
+                Ok(())
+            } else {
+                Err(self.bad(format!(
+                    "[phone.{phone}]: {what} = {x} must be a number ≥ {lo}"
+                )))
+            }
+        };
+        check("alpha", v.alpha, 0.0)?;
+        check("theta_anticipation", v.theta_anticipation, 0.0)?;
+        check("theta_carryover", v.theta_carryover, 0.0)?;
+        check("c", v.c, 0.1)?;
+        let base = Dominance {
+            alpha: v.alpha,
+            theta_anticipation: v.theta_anticipation,
+            theta_carryover: v.theta_carryover,
+            c: v.c,
+        };
+        let mut targets = vec![0.0f32; controls.len()];
+        let mut dominance = vec![base; controls.len()];
+        for (name, value) in &v.targets {
+            for ctl in self.resolve(name, "")? {
+                targets[column(ctl)] = ctl.clamp(*value);
+            }
+        }
+        for (name, alpha) in &v.alpha_of {
+            check(&format!("alpha_of.{name}"), *alpha, 0.0)?;
+            for ctl in self.resolve(name, "")? {
+                dominance[column(ctl)].alpha = *alpha;
+            }
+        }
+        let closure = match &v.closure {
+            None => None,
+            Some(name) => Some(*closure_index.get(name).ok_or_else(|| {
+                self.bad(format!(
+                    "[phone.{phone}]: unknown closure `{name}`; the file defines {}",
+                    closure_index.keys().cloned().collect::<Vec<_>>().join(", ")
+                ))
+            })?),
+        };
+        Ok(Viseme {
+            targets,
+            dominance,
+            closure,
+        })
+    }
+}
+
+impl VisemeTable {
+    /// The table built into the program (parsed once).
+    pub fn builtin() -> Result<Arc<VisemeTable>, AnimationError> {
+        static T: OnceLock<Result<Arc<VisemeTable>, AnimationError>> = OnceLock::new();
+        T.get_or_init(|| {
+            VisemeTable::from_toml(BUILTIN_VISEMES, "assets/visemes.toml").map(Arc::new)
+        })
+        .clone()
+    }
+
+    /// Reads a table; `origin` names the file in errors. Every phone of the phone set must
+    /// have a viseme; unknown phones, controls and closures are errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<VisemeTable, AnimationError> {
+        let file = DataFile { origin };
+        let doc: FileDoc = toml::from_str(text).map_err(|e| file.bad(e.to_string()))?;
+        file.check_times(&doc)?;
+        let (closures, closure_index) = file.closures(&doc.closures)?;
+        let (parsed, controls) = file.phones(&doc.phone)?;
+        let channels = file.channels(&doc.channels, &controls)?;
         let mut visemes = Vec::with_capacity(Phone::ALL.len());
         for (i, v) in parsed {
-            let phone = Phone::ALL[i];
-            let check = |what: &str, x: f64, lo: f64| {
-                if x.is_finite() && x >= lo {
-                    Ok(())
-                } else {
-                    Err(bad(format!(
-                        "[phone.{phone}]: {what} = {x} must be a number ≥ {lo}"
-                    )))
-                }
-            };
-            check("alpha", v.alpha, 0.0)?;
-            check("theta_anticipation", v.theta_anticipation, 0.0)?;
-            check("theta_carryover", v.theta_carryover, 0.0)?;
-            check("c", v.c, 0.1)?;
-            let base = Dominance {
-                alpha: v.alpha,
-                theta_anticipation: v.theta_anticipation,
-                theta_carryover: v.theta_carryover,
-                c: v.c,
-            };
-            let mut targets = vec![0.0f32; controls.len()];
-            let mut dominance = vec![base; controls.len()];
-            for (name, value) in &v.targets {
-                for ctl in resolve(name, "")? {
-                    targets[column(ctl)] = ctl.clamp(*value);
-                }
-            }
-            for (name, alpha) in &v.alpha_of {
-                check(&format!("alpha_of.{name}"), *alpha, 0.0)?;
-                for ctl in resolve(name, "")? {
-                    dominance[column(ctl)].alpha = *alpha;
-                }
-            }
-            let closure = match &v.closure {
-                None => None,
-                Some(name) => Some(*closure_index.get(name).ok_or_else(|| {
-                    bad(format!(
-                        "[phone.{phone}]: unknown closure `{name}`; the file defines {}",
-                        closure_index.keys().cloned().collect::<Vec<_>>().join(", ")
-                    ))
-                })?),
-            };
-            visemes.push(Viseme {
-                targets,
-                dominance,
-                closure,
-            });
+            visemes.push(file.viseme(Phone::ALL[i], v, &controls, &closure_index)?);
         }
         Ok(VisemeTable {
             controls,

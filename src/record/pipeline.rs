@@ -591,43 +591,20 @@ pub fn render_plan(
     progress: &mut Progress,
     cancel: &(dyn Fn() -> bool + Sync),
 ) -> Result<(RecordReport, Option<String>), RecordError> {
-    let mut timing = Timing::default();
     let frames = plan.frame_count(settings.fps);
-    let step_ms = SIM_STEP_S * 1000.0;
-    let settle_steps = (settings.settle_s / SIM_STEP_S).round() as u64;
-
-    // Every state carries the time it represents (`FaceState::time_s`, on the recording's
-    // time-line): the end of its step. The step that ends at T is driven by the controls of T,
-    // as in `animate` and the app, so a state and the controls of its time belong together.
-    // Settle into the first expression before the first frame: from rest at -settle_s to the
-    // state at 0.
+    let mut timing = Timing::default();
     let t0 = Instant::now();
-    let mut state = sim.rest_state();
-    state.time_s = -(settle_steps as f64) * SIM_STEP_S;
-    for k in 0..settle_steps {
-        let t_end = (k as f64 + 1.0 - settle_steps as f64) * step_ms;
-        let c = plan.sim_controls_at(t_end, settings.settle_s);
-        sim.step(&mut state, &c);
-    }
+    let steps = SimSteps::settled(plan, settings, sim);
     timing.simulate += t0.elapsed();
-
-    // `cur` is the state at k · 25 ms, `nxt` the one at (k + 1) · 25 ms.
-    let rules = &plan.signs().blush;
-    let mut blush = BlushFollower {
-        level: plan.signs().blush_target(&plan.emotion_at(0.0)),
+    let mut run = FrameLoop {
+        plan,
+        settings,
+        sim,
+        frames_out,
+        progress,
+        timing,
+        steps,
     };
-    let mut k = 0u64;
-    let mut cur = state;
-    let mut blush_cur = blush.level;
-    let t0 = Instant::now();
-    let mut nxt = cur.clone();
-    sim.step(&mut nxt, &plan.sim_controls_at(step_ms, settings.settle_s));
-    let mut blush_nxt = blush.update(
-        plan.signs().blush_target(&plan.emotion_at(step_ms)),
-        SIM_STEP_S as f32,
-        rules,
-    );
-    timing.simulate += t0.elapsed();
 
     let loop_start = Instant::now();
     // Frames read back go to the encode thread through a short queue; emptied buffers come
@@ -635,95 +612,27 @@ pub fn render_plan(
     let (to_encoder, frames_in) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
     let (recycle, buffers) = std::sync::mpsc::channel::<Vec<u8>>();
     let result = std::thread::scope(|scope| -> Result<Option<String>, RecordError> {
-        let encoder = std::thread::Builder::new()
-            .name("encode".into())
-            .spawn_scoped(scope, move || -> (Result<Sink, RecordError>, Duration) {
-                let mut sink = sink;
-                let mut busy = Duration::ZERO;
-                for rgba in frames_in {
-                    let t0 = Instant::now();
-                    // An interrupt reaches ffmpeg too (the terminal signals the whole process
-                    // group), so a failed write after a cancel is the cancel, not an encoder
-                    // fault.
-                    if let Err(e) = sink.push_frame(&rgba) {
-                        let e = if cancel() { RecordError::Cancelled } else { e };
-                        return (Err(e), busy);
-                    }
-                    busy += t0.elapsed();
-                    let _ = recycle.send(rgba);
-                }
-                (Ok(sink), busy)
-            })
-            .map_err(|e| RecordError::Render(format!("cannot start the encode thread: {e}")))?;
-        let send = |rgba: Vec<u8>| -> bool { to_encoder.send(rgba).is_ok() };
-        let mut produced = || -> Result<(), RecordError> {
-            for i in 0..frames {
-                if cancel() {
-                    return Err(RecordError::Cancelled);
-                }
-                let ft = frame_time(i, settings.fps);
-                let t0 = Instant::now();
-                while k < ft.step {
-                    k += 1;
-                    cur = nxt.clone();
-                    blush_cur = blush_nxt;
-                    let t = k as f64 * step_ms;
-                    sim.step(
-                        &mut nxt,
-                        &plan.sim_controls_at(t + step_ms, settings.settle_s),
-                    );
-                    blush_nxt = blush.update(
-                        plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
-                        SIM_STEP_S as f32,
-                        rules,
-                    );
-                }
-                timing.simulate += t0.elapsed();
-                debug_assert!((cur.time_s - ft.step as f64 * SIM_STEP_S).abs() < 1e-6);
-                let t0 = Instant::now();
-                let a = frames_out.frame_state(&cur, blush_cur, plan.signs())?;
-                let b = frames_out.frame_state(&nxt, blush_nxt, plan.signs())?;
-                let f = FrameState::interpolate(&a, &b, ft.alpha);
-                let mut previous = buffers.try_recv().unwrap_or_default();
-                let filled = frames_out.submit(&f, Some(&mut previous))?;
-                timing.render += t0.elapsed();
-                if filled {
-                    if !send(previous) {
-                        // The encode thread stopped: its error is reported below.
-                        return Ok(());
-                    }
-                    progress.update(i);
-                }
-            }
-            let t0 = Instant::now();
-            let mut last = buffers.try_recv().unwrap_or_default();
-            if frames_out.finish(&mut last)? {
-                timing.render += t0.elapsed();
-                if send(last) {
-                    progress.update(frames);
-                }
-            }
-            Ok(())
-        };
-        let produced = produced();
+        let encoder = spawn_encoder(scope, sink, frames_in, recycle, cancel)?;
+        let produced = run.produce(frames, cancel, &buffers, &to_encoder);
         drop(to_encoder);
         let (sink, busy) = encoder
             .join()
             .map_err(|_| RecordError::Render("the encode thread panicked".into()))?;
-        timing.encode += busy;
+        run.timing.encode += busy;
         // A failure of the producer comes first (it may be the cancel that made the encoder
         // fail); the encoder's own failure next.
         produced?;
         let sink = sink?;
-        progress.finish();
+        run.progress.finish();
         if cancel() {
             return Err(RecordError::Cancelled);
         }
         let t0 = Instant::now();
         let note = sink.finish()?;
-        timing.encode += t0.elapsed();
+        run.timing.encode += t0.elapsed();
         Ok(note)
     });
+    let mut timing = run.timing;
     timing.frames = loop_start.elapsed();
     let note = result?;
     Ok((
@@ -732,8 +641,183 @@ pub fn render_plan(
             audio_s: plan.duration_ms / 1000.0,
             notes: plan.notes.clone(),
             timing,
-            adapter: frames_out.describe(),
+            adapter: run.frames_out.describe(),
         },
         note,
     ))
+}
+
+/// What the encode thread gives back: the sink (or why it failed) and its busy time.
+type EncoderResult = (Result<Sink, RecordError>, Duration);
+
+/// Starts the "encode" thread: every frame that arrives goes to the sink, and its buffer back
+/// to be filled again.
+fn spawn_encoder<'scope, 'env>(
+    scope: &'scope std::thread::Scope<'scope, 'env>,
+    sink: Sink,
+    frames_in: std::sync::mpsc::Receiver<Vec<u8>>,
+    recycle: std::sync::mpsc::Sender<Vec<u8>>,
+    cancel: &'env (dyn Fn() -> bool + Sync),
+) -> Result<std::thread::ScopedJoinHandle<'scope, EncoderResult>, RecordError> {
+    std::thread::Builder::new()
+        .name("encode".into())
+        .spawn_scoped(scope, move || -> EncoderResult {
+            let mut sink = sink;
+            let mut busy = Duration::ZERO;
+            for rgba in frames_in {
+                let t0 = Instant::now();
+                // An interrupt reaches ffmpeg too (the terminal signals the whole process
+                // group), so a failed write after a cancel is the cancel, not an encoder
+                // fault.
+                if let Err(e) = sink.push_frame(&rgba) {
+                    let e = if cancel() { RecordError::Cancelled } else { e };
+                    return (Err(e), busy);
+                }
+                busy += t0.elapsed();
+                let _ = recycle.send(rgba);
+            }
+            (Ok(sink), busy)
+        })
+        .map_err(|e| RecordError::Render(format!("cannot start the encode thread: {e}")))
+}
+
+/// The simulation along the recording's time-line: `cur` is the state at k · 25 ms, `nxt`
+/// the one at (k + 1) · 25 ms, each with its blush level.
+///
+/// Every state carries the time it represents (`FaceState::time_s`, on the recording's
+/// time-line): the end of its step. The step that ends at T is driven by the controls of T,
+/// as in `animate` and the app, so a state and the controls of its time belong together.
+struct SimSteps {
+    k: u64,
+    cur: FaceState,
+    nxt: FaceState,
+    blush: BlushFollower,
+    blush_cur: f32,
+    blush_nxt: f32,
+}
+
+impl SimSteps {
+    /// Settles into the first expression before the first frame (from rest at -settle_s to
+    /// the state at 0), and takes the first step after it.
+    fn settled(plan: &Plan, settings: &RecordSettings, sim: &mut Simulator) -> SimSteps {
+        let step_ms = SIM_STEP_S * 1000.0;
+        let settle_steps = (settings.settle_s / SIM_STEP_S).round() as u64;
+        let mut state = sim.rest_state();
+        state.time_s = -(settle_steps as f64) * SIM_STEP_S;
+        for k in 0..settle_steps {
+            let t_end = (k as f64 + 1.0 - settle_steps as f64) * step_ms;
+            let c = plan.sim_controls_at(t_end, settings.settle_s);
+            sim.step(&mut state, &c);
+        }
+        let mut blush = BlushFollower {
+            level: plan.signs().blush_target(&plan.emotion_at(0.0)),
+        };
+        let cur = state;
+        let blush_cur = blush.level;
+        let mut nxt = cur.clone();
+        sim.step(&mut nxt, &plan.sim_controls_at(step_ms, settings.settle_s));
+        let blush_nxt = blush.update(
+            plan.signs().blush_target(&plan.emotion_at(step_ms)),
+            SIM_STEP_S as f32,
+            &plan.signs().blush,
+        );
+        SimSteps {
+            k: 0,
+            cur,
+            nxt,
+            blush,
+            blush_cur,
+            blush_nxt,
+        }
+    }
+
+    /// Steps on until `cur` is the state of step `step`.
+    fn advance_to(
+        &mut self,
+        step: u64,
+        plan: &Plan,
+        settings: &RecordSettings,
+        sim: &mut Simulator,
+    ) {
+        let step_ms = SIM_STEP_S * 1000.0;
+        while self.k < step {
+            self.k += 1;
+            self.cur = self.nxt.clone();
+            self.blush_cur = self.blush_nxt;
+            let t = self.k as f64 * step_ms;
+            sim.step(
+                &mut self.nxt,
+                &plan.sim_controls_at(t + step_ms, settings.settle_s),
+            );
+            self.blush_nxt = self.blush.update(
+                plan.signs().blush_target(&plan.emotion_at(t + step_ms)),
+                SIM_STEP_S as f32,
+                &plan.signs().blush,
+            );
+        }
+    }
+}
+
+/// The frame loop's side of a recording: simulation, rendering and readback.
+struct FrameLoop<'a> {
+    plan: &'a Plan,
+    settings: &'a RecordSettings,
+    sim: &'a mut Simulator,
+    frames_out: &'a mut FrameRenderer,
+    progress: &'a mut Progress,
+    timing: Timing,
+    steps: SimSteps,
+}
+
+impl FrameLoop<'_> {
+    /// Simulates, renders and reads back every frame, handing each to the encoder; stops
+    /// early if the encoder stops (its error is reported by whoever joins it).
+    fn produce(
+        &mut self,
+        frames: u64,
+        cancel: &(dyn Fn() -> bool + Sync),
+        buffers: &std::sync::mpsc::Receiver<Vec<u8>>,
+        to_encoder: &std::sync::mpsc::SyncSender<Vec<u8>>,
+    ) -> Result<(), RecordError> {
+        let send = |rgba: Vec<u8>| -> bool { to_encoder.send(rgba).is_ok() };
+        for i in 0..frames {
+            if cancel() {
+                return Err(RecordError::Cancelled);
+            }
+            let ft = frame_time(i, self.settings.fps);
+            let t0 = Instant::now();
+            self.steps
+                .advance_to(ft.step, self.plan, self.settings, self.sim);
+            self.timing.simulate += t0.elapsed();
+            let s = &self.steps;
+            debug_assert!((s.cur.time_s - ft.step as f64 * SIM_STEP_S).abs() < 1e-6);
+            let t0 = Instant::now();
+            let a = self
+                .frames_out
+                .frame_state(&s.cur, s.blush_cur, self.plan.signs())?;
+            let b = self
+                .frames_out
+                .frame_state(&s.nxt, s.blush_nxt, self.plan.signs())?;
+            let f = FrameState::interpolate(&a, &b, ft.alpha);
+            let mut previous = buffers.try_recv().unwrap_or_default();
+            let filled = self.frames_out.submit(&f, Some(&mut previous))?;
+            self.timing.render += t0.elapsed();
+            if filled {
+                if !send(previous) {
+                    // The encode thread stopped: its error is reported below.
+                    return Ok(());
+                }
+                self.progress.update(i);
+            }
+        }
+        let t0 = Instant::now();
+        let mut last = buffers.try_recv().unwrap_or_default();
+        if self.frames_out.finish(&mut last)? {
+            self.timing.render += t0.elapsed();
+            if send(last) {
+                self.progress.update(frames);
+            }
+        }
+        Ok(())
+    }
 }

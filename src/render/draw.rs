@@ -18,7 +18,7 @@
 //! draw.update(&prepared, &look, &frame, &view, [640, 480], false).unwrap();
 //! ```
 
-use super::bake::{bake_vertices, triangle_soup, BakeSettings, Bvh};
+use super::bake::{bake_vertices, triangle_soup, BakeSettings, Bvh, VertexBake};
 use super::camera::Camera;
 use super::look::{srgb_to_linear, Look, SurfaceLook};
 use super::normals::VertexNormals;
@@ -170,28 +170,7 @@ impl PreparedHead {
         let closed: Vec<bool> = oriented.parts.iter_mut().map(orient_outward).collect();
         let head = &oriented;
         let skin = head.skin_index().ok_or(RenderError::NoHead)?;
-        let mut warnings = Vec::new();
-        for name in [
-            "mouth_corner_l",
-            "mouth_corner_r",
-            "upper_lip_mid",
-            "lower_lip_mid",
-            "brow_inner_l",
-            "brow_inner_r",
-            "brow_outer_l",
-            "brow_outer_r",
-            "cheek_l",
-            "cheek_r",
-            "nose_tip",
-            "eye_center_l",
-            "eye_center_r",
-        ] {
-            if head.landmark(name).is_none() {
-                warnings.push(format!(
-                    "landmark `{name}` is missing; the skin paint that needs it is left out"
-                ));
-            }
-        }
+        let warnings = missing_landmarks(head);
         let rest_normals: Vec<(VertexNormals, Vec<Vec3>)> = head
             .parts
             .iter()
@@ -202,27 +181,7 @@ impl PreparedHead {
                 (vn, n)
             })
             .collect();
-
-        // Ambient occlusion against the head's visible surfaces, thickness through the skin.
-        let mut occluder_tris = Vec::new();
-        for p in &head.parts {
-            if matches!(p.material, Material::Skin | Material::Eye) {
-                occluder_tris.extend(triangle_soup(&p.positions, &p.indices));
-            }
-        }
-        let occluders = Bvh::new(&occluder_tris);
-        let skin_part = &head.parts[skin];
-        let solid = Bvh::new(&triangle_soup(&skin_part.positions, &skin_part.indices));
-        let skin_bake = bake_vertices(
-            &skin_part.positions,
-            &rest_normals[skin].1,
-            &occluders,
-            &solid,
-            BakeSettings {
-                max_thickness_m: look.skin.thickness_mm * MM * 4.0,
-                ..BakeSettings::default()
-            },
-        );
+        let skin_bake = bake_skin(head, skin, &rest_normals[skin].1, look);
         let skin_ambient: Vec<f32> = skin_bake.iter().map(|b| b.ambient).collect();
         let mouth = MouthFrame::from_landmarks(&head.landmarks);
         let eyeballs: Vec<(Vec3, f32)> = head
@@ -231,6 +190,7 @@ impl PreparedHead {
             .filter(|p| p.material == Material::Eye)
             .map(eye_sphere)
             .collect();
+        let skin_part = &head.parts[skin];
         let textures = bake_skin_textures(
             skin_part,
             &rest_normals[skin].1,
@@ -241,46 +201,11 @@ impl PreparedHead {
         );
 
         let skin_positions = &skin_part.positions;
-        let eye_centres: Vec<Vec3> = head
-            .parts
-            .iter()
-            .filter(|p| p.material == Material::Eye)
-            .map(|p| eye_sphere(p).0)
-            .collect();
+        let eye_centres: Vec<Vec3> = eyeballs.iter().map(|e| e.0).collect();
         let mut parts = Vec::with_capacity(head.parts.len());
         for (i, (p, (vn, normals))) in head.parts.iter().zip(rest_normals).enumerate() {
-            let statics: Vec<VertexStatic> = (0..p.positions.len())
-                .map(|v| {
-                    let uv = p.uvs.get(v).copied().unwrap_or_default();
-                    let rest = p.positions[v];
-                    let bake = if i == skin {
-                        let b = skin_bake[v];
-                        let inside = mouth
-                            .map(|m| {
-                                m.inside_weight(rest, b.ambient, look.skin.inner_mouth.depth_mm)
-                            })
-                            .unwrap_or(0.0);
-                        // Inside the mouth, depth darkening takes over from the rest-pose
-                        // occlusion (the rest mouth is closed).
-                        [
-                            b.ambient + (1.0 - b.ambient) * inside,
-                            b.thickness_m,
-                            inside,
-                        ]
-                    } else {
-                        let inside = match p.material {
-                            Material::Teeth | Material::Tongue => 1.0,
-                            _ => 0.0,
-                        };
-                        [1.0, 1.0, inside]
-                    };
-                    VertexStatic {
-                        uv: uv.to_array(),
-                        rest: rest.to_array(),
-                        bake,
-                    }
-                })
-                .collect();
+            let skin_bake = (i == skin).then_some((skin_bake.as_slice(), mouth));
+            let statics = vertex_statics(p, skin_bake, look);
             let carrier = if p.attachment == Attachment::FollowSkin {
                 p.positions
                     .par_iter()
@@ -289,18 +214,7 @@ impl PreparedHead {
             } else {
                 Vec::new()
             };
-            let eye = match p.material {
-                Material::Eye => Some(eye_sphere(p)),
-                // Lashes need to know which eye they fringe (upper or lower lid).
-                Material::Hair => {
-                    let c = p.bounds().center();
-                    eye_centres
-                        .iter()
-                        .min_by(|a, b| (**a - c).length().total_cmp(&(**b - c).length()))
-                        .map(|e| (*e, 0.0))
-                }
-                _ => None,
-            };
+            let eye = part_eye(p, &eye_centres);
             let material = material_block(p, eye, look, &textures);
             parts.push(PreparedPart {
                 lines: edges(&p.indices),
@@ -334,6 +248,112 @@ impl PreparedHead {
     /// The painted skin textures.
     pub fn skin_textures(&self) -> &SkinTextures {
         &self.textures
+    }
+}
+
+/// A warning for every landmark the skin paint needs that the head lacks.
+fn missing_landmarks(head: &HeadMesh) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for name in [
+        "mouth_corner_l",
+        "mouth_corner_r",
+        "upper_lip_mid",
+        "lower_lip_mid",
+        "brow_inner_l",
+        "brow_inner_r",
+        "brow_outer_l",
+        "brow_outer_r",
+        "cheek_l",
+        "cheek_r",
+        "nose_tip",
+        "eye_center_l",
+        "eye_center_r",
+    ] {
+        if head.landmark(name).is_none() {
+            warnings.push(format!(
+                "landmark `{name}` is missing; the skin paint that needs it is left out"
+            ));
+        }
+    }
+    warnings
+}
+
+/// Ambient occlusion of the skin against the head's visible surfaces, and thickness through
+/// the skin, per skin vertex.
+fn bake_skin(head: &HeadMesh, skin: usize, skin_normals: &[Vec3], look: &Look) -> Vec<VertexBake> {
+    let mut occluder_tris = Vec::new();
+    for p in &head.parts {
+        if matches!(p.material, Material::Skin | Material::Eye) {
+            occluder_tris.extend(triangle_soup(&p.positions, &p.indices));
+        }
+    }
+    let occluders = Bvh::new(&occluder_tris);
+    let skin_part = &head.parts[skin];
+    let solid = Bvh::new(&triangle_soup(&skin_part.positions, &skin_part.indices));
+    bake_vertices(
+        &skin_part.positions,
+        skin_normals,
+        &occluders,
+        &solid,
+        BakeSettings {
+            max_thickness_m: look.skin.thickness_mm * MM * 4.0,
+            ..BakeSettings::default()
+        },
+    )
+}
+
+/// A part's static vertex data: UV, rest position and baked light (ambient, thickness, inside
+/// of the mouth). `skin` gives the skin's bake and mouth frame when the part is the skin.
+fn vertex_statics(
+    p: &MeshPart,
+    skin: Option<(&[VertexBake], Option<MouthFrame>)>,
+    look: &Look,
+) -> Vec<VertexStatic> {
+    (0..p.positions.len())
+        .map(|v| {
+            let uv = p.uvs.get(v).copied().unwrap_or_default();
+            let rest = p.positions[v];
+            let bake = if let Some((skin_bake, mouth)) = skin {
+                let b = skin_bake[v];
+                let inside = mouth
+                    .map(|m| m.inside_weight(rest, b.ambient, look.skin.inner_mouth.depth_mm))
+                    .unwrap_or(0.0);
+                // Inside the mouth, depth darkening takes over from the rest-pose
+                // occlusion (the rest mouth is closed).
+                [
+                    b.ambient + (1.0 - b.ambient) * inside,
+                    b.thickness_m,
+                    inside,
+                ]
+            } else {
+                let inside = match p.material {
+                    Material::Teeth | Material::Tongue => 1.0,
+                    _ => 0.0,
+                };
+                [1.0, 1.0, inside]
+            };
+            VertexStatic {
+                uv: uv.to_array(),
+                rest: rest.to_array(),
+                bake,
+            }
+        })
+        .collect()
+}
+
+/// The eye a part belongs to: an eye's own sphere; for lashes the nearest eye's centre (they
+/// need to know which eye they fringe, upper or lower lid), radius 0.
+fn part_eye(p: &MeshPart, eye_centres: &[Vec3]) -> Option<(Vec3, f32)> {
+    match p.material {
+        Material::Eye => Some(eye_sphere(p)),
+        Material::Hair => {
+            let c = p.bounds().center();
+            eye_centres
+                .iter()
+                .min_by(|a, b| (**a - c).length().total_cmp(&(**b - c).length()))
+                .map(|e| (*e, 0.0))
+        }
+        _ => None,
     }
 }
 
@@ -568,114 +588,14 @@ impl DrawData {
         viewport_px: [u32; 2],
         encode_srgb: bool,
     ) -> Result<(), RenderError> {
-        let skin_n = head.skin_vertex_count();
-        if !frame.skin_positions.is_empty() && frame.skin_positions.len() != skin_n {
-            return Err(RenderError::BadFrame(format!(
-                "{} skin positions for a skin of {skin_n} vertices",
-                frame.skin_positions.len()
-            )));
-        }
-        if frame.skin_positions.iter().any(|p| !p.is_finite()) {
-            return Err(RenderError::BadFrame(
-                "a skin position is not finite".into(),
-            ));
-        }
-        let skin_part = &head.parts[head.skin];
-        let skin_positions: &[Vec3] = if frame.skin_positions.is_empty() {
-            &skin_part.mesh.positions
-        } else {
-            &frame.skin_positions
-        };
-        let deformed = !frame.skin_positions.is_empty();
-
+        check_skin(head, frame)?;
         for (i, part) in head.parts.iter().enumerate() {
             let mut block = part.material;
-            let head_from_part = match part.mesh.attachment {
-                Attachment::Skin | Attachment::Head | Attachment::FollowSkin => Mat4::IDENTITY,
-                Attachment::Jaw => frame.head_from_jaw,
-                Attachment::EyeLeft | Attachment::EyeRight => {
-                    let q = if part.mesh.attachment == Attachment::EyeLeft {
-                        frame.eye_left
-                    } else {
-                        frame.eye_right
-                    };
-                    let c = part.eye.map(|e| e.0).unwrap_or(Vec3::ZERO);
-                    Mat4::from_translation(c)
-                        * Mat4::from_quat(unit_quat(q))
-                        * Mat4::from_translation(-c)
-                }
-                Attachment::Tongue => {
-                    if frame.tongue_positions.is_empty() {
-                        frame.head_from_tongue
-                    } else {
-                        Mat4::IDENTITY
-                    }
-                }
-            };
-            if !head_from_part.is_finite() {
-                return Err(RenderError::BadFrame(format!(
-                    "the transform of `{}` is not finite",
-                    part.mesh.name
-                )));
-            }
+            let head_from_part = part_transform(part, frame)?;
             block.head_from_part = head_from_part.to_cols_array_2d();
             block.normal_head_from_part = normal_matrix(head_from_part).to_cols_array_2d();
             self.part_blocks[i] = block;
-
-            // Moving vertices.
-            let moved: Option<&[Vec3]> = match part.mesh.attachment {
-                Attachment::Skin if deformed => Some(skin_positions),
-                Attachment::FollowSkin if deformed => {
-                    self.scratch_positions.clear();
-                    self.scratch_positions.extend(
-                        part.mesh
-                            .positions
-                            .iter()
-                            .zip(&part.carrier)
-                            .map(|(p, &c)| {
-                                let c = c as usize;
-                                *p + (skin_positions[c] - skin_part.mesh.positions[c])
-                            }),
-                    );
-                    None
-                }
-                Attachment::Tongue if !frame.tongue_positions.is_empty() => {
-                    if frame.tongue_positions.len() != part.mesh.positions.len() {
-                        return Err(RenderError::BadFrame(format!(
-                            "{} tongue positions for a tongue of {} vertices",
-                            frame.tongue_positions.len(),
-                            part.mesh.positions.len()
-                        )));
-                    }
-                    Some(&frame.tongue_positions)
-                }
-                _ => {
-                    // Back at rest: upload the rest vertices once, when it was moved before.
-                    if self.moved_last[i] {
-                        self.dynamic[i] = interleave(&part.mesh.positions, &part.rest_normals);
-                        self.dirty[i] = true;
-                        self.moved_last[i] = false;
-                    }
-                    continue;
-                }
-            };
-            let positions: &[Vec3] = moved.unwrap_or(&self.scratch_positions);
-            self.scratch_normals.clear();
-            self.scratch_normals.extend_from_slice(&part.rest_normals);
-            part.normals.compute(positions, &mut self.scratch_normals);
-            self.dirty[i] = true;
-            self.moved_last[i] = true;
-            let out = &mut self.dynamic[i];
-            out.clear();
-            out.extend(
-                positions
-                    .iter()
-                    .zip(&self.scratch_normals)
-                    .map(|(p, n)| VertexDyn {
-                        position: p.to_array(),
-                        normal: n.to_array(),
-                    }),
-            );
+            self.move_vertices(head, i, frame)?;
         }
 
         let shadow_map_size = self.shadow_map_size.unwrap_or(look.rig.shadow_map_size);
@@ -697,6 +617,130 @@ impl DrawData {
         }
         Ok(())
     }
+
+    /// Moving vertices of part `i`: the skin as simulated, what follows the skin carried by
+    /// it, the tongue as given, with normals recomputed; a part back at rest gets its rest
+    /// vertices again (uploaded once).
+    fn move_vertices(
+        &mut self,
+        head: &PreparedHead,
+        i: usize,
+        frame: &FrameState,
+    ) -> Result<(), RenderError> {
+        let part = &head.parts[i];
+        let skin_part = &head.parts[head.skin];
+        let skin_positions: &[Vec3] = if frame.skin_positions.is_empty() {
+            &skin_part.mesh.positions
+        } else {
+            &frame.skin_positions
+        };
+        let deformed = !frame.skin_positions.is_empty();
+        let moved: Option<&[Vec3]> = match part.mesh.attachment {
+            Attachment::Skin if deformed => Some(skin_positions),
+            Attachment::FollowSkin if deformed => {
+                self.scratch_positions.clear();
+                self.scratch_positions
+                    .extend(
+                        part.mesh
+                            .positions
+                            .iter()
+                            .zip(&part.carrier)
+                            .map(|(p, &c)| {
+                                let c = c as usize;
+                                *p + (skin_positions[c] - skin_part.mesh.positions[c])
+                            }),
+                    );
+                None
+            }
+            Attachment::Tongue if !frame.tongue_positions.is_empty() => {
+                if frame.tongue_positions.len() != part.mesh.positions.len() {
+                    return Err(RenderError::BadFrame(format!(
+                        "{} tongue positions for a tongue of {} vertices",
+                        frame.tongue_positions.len(),
+                        part.mesh.positions.len()
+                    )));
+                }
+                Some(&frame.tongue_positions)
+            }
+            _ => {
+                // Back at rest: upload the rest vertices once, when it was moved before.
+                if self.moved_last[i] {
+                    self.dynamic[i] = interleave(&part.mesh.positions, &part.rest_normals);
+                    self.dirty[i] = true;
+                    self.moved_last[i] = false;
+                }
+                return Ok(());
+            }
+        };
+        let positions: &[Vec3] = moved.unwrap_or(&self.scratch_positions);
+        self.scratch_normals.clear();
+        self.scratch_normals.extend_from_slice(&part.rest_normals);
+        part.normals.compute(positions, &mut self.scratch_normals);
+        self.dirty[i] = true;
+        self.moved_last[i] = true;
+        let out = &mut self.dynamic[i];
+        out.clear();
+        out.extend(
+            positions
+                .iter()
+                .zip(&self.scratch_normals)
+                .map(|(p, n)| VertexDyn {
+                    position: p.to_array(),
+                    normal: n.to_array(),
+                }),
+        );
+        Ok(())
+    }
+}
+
+/// A frame's skin: the skin's vertex count (or none, for the rest pose), every position finite.
+fn check_skin(head: &PreparedHead, frame: &FrameState) -> Result<(), RenderError> {
+    let skin_n = head.skin_vertex_count();
+    if !frame.skin_positions.is_empty() && frame.skin_positions.len() != skin_n {
+        return Err(RenderError::BadFrame(format!(
+            "{} skin positions for a skin of {skin_n} vertices",
+            frame.skin_positions.len()
+        )));
+    }
+    if frame.skin_positions.iter().any(|p| !p.is_finite()) {
+        return Err(RenderError::BadFrame(
+            "a skin position is not finite".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Where a part sits on the head this frame: rigid with the head, on the jaw, turned about
+/// its eye's centre, or with the tongue's transform (when the tongue has no positions of its
+/// own). Refused when not finite.
+fn part_transform(part: &PreparedPart, frame: &FrameState) -> Result<Mat4, RenderError> {
+    let head_from_part = match part.mesh.attachment {
+        Attachment::Skin | Attachment::Head | Attachment::FollowSkin => Mat4::IDENTITY,
+        Attachment::Jaw => frame.head_from_jaw,
+        Attachment::EyeLeft | Attachment::EyeRight => {
+            let q = if part.mesh.attachment == Attachment::EyeLeft {
+                frame.eye_left
+            } else {
+                frame.eye_right
+            };
+            let c = part.eye.map(|e| e.0).unwrap_or(Vec3::ZERO);
+            Mat4::from_translation(c) * Mat4::from_quat(unit_quat(q)) * Mat4::from_translation(-c)
+        }
+        Attachment::Tongue => {
+            if frame.tongue_positions.is_empty() {
+                frame.head_from_tongue
+            } else {
+                Mat4::IDENTITY
+            }
+        }
+    };
+    if !head_from_part.is_finite() {
+        return Err(RenderError::BadFrame(format!(
+            "the transform of `{}` is not finite",
+            part.mesh.name
+        )));
+    }
+    Ok(head_from_part)
 }
 
 fn unit_quat(q: Quat) -> Quat {

@@ -338,6 +338,131 @@ fn surface_shader(m: Material) -> (Shader, &'static str) {
     }
 }
 
+/// What every scene pipeline of one quality tier shares: device, shaders, layouts, the
+/// scene's attachments at the tier's samples, the tier's override constants.
+struct SceneTier<'a> {
+    device: &'a wgpu::Device,
+    modules: &'a Modules,
+    layouts: &'a Layouts,
+    at: Attachments,
+    constants: [(&'static str, f64); 5],
+}
+
+impl SceneTier<'_> {
+    fn make(&self, spec: PipelineSpec) -> wgpu::RenderPipeline {
+        pipeline(self.device, self.at, spec)
+    }
+
+    /// A material's surface pipeline; lashes blend (or take coverage from alpha), open
+    /// meshes are drawn double-sided.
+    fn surface(&self, m: Material, double_sided: bool) -> wgpu::RenderPipeline {
+        let surface_buffers = [Some(dyn_layout()), Some(static_layout())];
+        let (shader, fs) = surface_shader(m);
+        let at = self.at;
+        let base = PipelineSpec::opaque(
+            if double_sided {
+                "double-sided surface"
+            } else {
+                fs
+            },
+            self.modules.get(shader),
+            "vs_surface",
+            fs,
+            &self.layouts.main,
+            &surface_buffers,
+            &self.constants,
+        );
+        let spec = if m == Material::Hair {
+            PipelineSpec {
+                alpha_to_coverage: at.samples > 1,
+                // Coverage comes from alpha; the picture itself stays opaque.
+                write_mask: wgpu::ColorWrites::COLOR,
+                blend: (at.samples == 1).then_some(wgpu::BlendState::ALPHA_BLENDING),
+                depth_write: at.samples > 1,
+                cull: None,
+                ..base
+            }
+        } else if double_sided {
+            PipelineSpec { cull: None, ..base }
+        } else {
+            base
+        };
+        self.make(spec)
+    }
+
+    /// The backdrop, behind everything.
+    fn background(&self) -> wgpu::RenderPipeline {
+        self.make(PipelineSpec {
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Always,
+            cull: None,
+            ..PipelineSpec::opaque(
+                "background",
+                self.modules.get(Shader::Background),
+                "vs_background",
+                "fs_background",
+                &self.layouts.globals_only,
+                &[],
+                &self.constants,
+            )
+        })
+    }
+
+    /// The wireframe view's lines.
+    fn line(&self) -> wgpu::RenderPipeline {
+        let position_buffers = [Some(position_layout())];
+        self.make(PipelineSpec {
+            topology: wgpu::PrimitiveTopology::LineList,
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::LessEqual,
+            cull: None,
+            ..PipelineSpec::opaque(
+                "wireframe",
+                self.modules.get(Shader::Debug),
+                "vs_line",
+                "fs_line",
+                &self.layouts.main,
+                &position_buffers,
+                &self.constants,
+            )
+        })
+    }
+
+    /// The depth pre-pass.
+    fn depth(&self) -> wgpu::RenderPipeline {
+        let position_buffers = [Some(position_layout())];
+        self.make(PipelineSpec {
+            write_mask: wgpu::ColorWrites::empty(),
+            ..PipelineSpec::opaque(
+                "depth pre-pass",
+                self.modules.get(Shader::Debug),
+                "vs_depth",
+                "fs_depth",
+                &self.layouts.main,
+                &position_buffers,
+                &self.constants,
+            )
+        })
+    }
+
+    /// The muscle view's tubes.
+    fn muscle(&self) -> wgpu::RenderPipeline {
+        let muscle_buffers = [Some(muscle_layout())];
+        self.make(PipelineSpec {
+            cull: None,
+            ..PipelineSpec::opaque(
+                "muscles",
+                self.modules.get(Shader::Debug),
+                "vs_muscle",
+                "fs_muscle",
+                &self.layouts.main,
+                &muscle_buffers,
+                &self.constants,
+            )
+        })
+    }
+}
+
 /// The scene's pipelines for one quality tier.
 pub(crate) struct ScenePipelines {
     pub(crate) background: wgpu::RenderPipeline,
@@ -358,47 +483,16 @@ impl ScenePipelines {
         tier: &QualityTier,
         open: &[Material],
     ) -> ScenePipelines {
-        let at = Attachments {
-            color: SCENE_COLOR,
-            depth: Some(SCENE_DEPTH),
-            samples: tier.msaa,
-        };
-        let constants = tier.shader_constants();
-        let surface_buffers = [Some(dyn_layout()), Some(static_layout())];
-        let position_buffers = [Some(position_layout())];
-        let muscle_buffers = [Some(muscle_layout())];
-        let make = |spec: PipelineSpec| pipeline(device, at, spec);
-        let surface = |m: Material, double_sided: bool| {
-            let (shader, fs) = surface_shader(m);
-            let base = PipelineSpec::opaque(
-                if double_sided {
-                    "double-sided surface"
-                } else {
-                    fs
-                },
-                modules.get(shader),
-                "vs_surface",
-                fs,
-                &layouts.main,
-                &surface_buffers,
-                &constants,
-            );
-            let spec = if m == Material::Hair {
-                PipelineSpec {
-                    alpha_to_coverage: at.samples > 1,
-                    // Coverage comes from alpha; the picture itself stays opaque.
-                    write_mask: wgpu::ColorWrites::COLOR,
-                    blend: (at.samples == 1).then_some(wgpu::BlendState::ALPHA_BLENDING),
-                    depth_write: at.samples > 1,
-                    cull: None,
-                    ..base
-                }
-            } else if double_sided {
-                PipelineSpec { cull: None, ..base }
-            } else {
-                base
-            };
-            make(spec)
+        let scene = SceneTier {
+            device,
+            modules,
+            layouts,
+            at: Attachments {
+                color: SCENE_COLOR,
+                depth: Some(SCENE_DEPTH),
+                samples: tier.msaa,
+            },
+            constants: tier.shader_constants(),
         };
         let materials = [
             Material::Skin,
@@ -408,69 +502,22 @@ impl ScenePipelines {
             Material::Hair,
             Material::Bone,
         ];
-        let surfaces = materials.iter().map(|&m| (m, surface(m, false))).collect();
+        let surfaces = materials
+            .iter()
+            .map(|&m| (m, scene.surface(m, false)))
+            .collect();
         let open = open
             .iter()
             .filter(|&&m| m != Material::Hair)
-            .map(|&m| (m, surface(m, true)))
+            .map(|&m| (m, scene.surface(m, true)))
             .collect();
-        let debug = modules.get(Shader::Debug);
         ScenePipelines {
-            background: make(PipelineSpec {
-                depth_write: false,
-                depth_compare: wgpu::CompareFunction::Always,
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "background",
-                    modules.get(Shader::Background),
-                    "vs_background",
-                    "fs_background",
-                    &layouts.globals_only,
-                    &[],
-                    &constants,
-                )
-            }),
+            background: scene.background(),
             surfaces,
             open,
-            line: make(PipelineSpec {
-                topology: wgpu::PrimitiveTopology::LineList,
-                depth_write: false,
-                depth_compare: wgpu::CompareFunction::LessEqual,
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "wireframe",
-                    debug,
-                    "vs_line",
-                    "fs_line",
-                    &layouts.main,
-                    &position_buffers,
-                    &constants,
-                )
-            }),
-            depth: make(PipelineSpec {
-                write_mask: wgpu::ColorWrites::empty(),
-                ..PipelineSpec::opaque(
-                    "depth pre-pass",
-                    debug,
-                    "vs_depth",
-                    "fs_depth",
-                    &layouts.main,
-                    &position_buffers,
-                    &constants,
-                )
-            }),
-            muscle: make(PipelineSpec {
-                cull: None,
-                ..PipelineSpec::opaque(
-                    "muscles",
-                    debug,
-                    "vs_muscle",
-                    "fs_muscle",
-                    &layouts.main,
-                    &muscle_buffers,
-                    &constants,
-                )
-            }),
+            line: scene.line(),
+            depth: scene.depth(),
+            muscle: scene.muscle(),
         }
     }
 

@@ -65,8 +65,52 @@ pub fn bake_skin_textures(
     let (uv_min, uv_max) = uv_rect(&skin.uvs);
     let scale = Vec2::splat(size as f32) / (uv_max - uv_min);
     let to_texel = |uv: Vec2| (uv - uv_min) * scale;
+    let mut cover = coverage(skin, size, &to_texel);
+    grow_charts(&mut cover, size);
 
-    // Which triangle covers each texel (0 none, else index + 1).
+    let painter = Painter::new(skin, landmarks, eyeballs, look);
+    let base = srgb_to_linear(look.base_srgb);
+    let mut color_srgb = vec![[0u8; 4]; size * size];
+    let mut regions = vec![[0u8; 4]; size * size];
+    color_srgb
+        .par_chunks_mut(size)
+        .zip(regions.par_chunks_mut(size))
+        .enumerate()
+        .for_each(|(y, (row, row_regions))| {
+            for x in 0..size {
+                let id = cover[y * size + x];
+                let paint = if id == 0 {
+                    Paint {
+                        color: base,
+                        gloss: 1.0,
+                        regions: [0.0; 4],
+                    }
+                } else {
+                    let texel = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                    let at = SkinPoint::of_texel(skin, normals, ambient, id - 1, texel, &to_texel);
+                    painter.paint(at.position, at.normal, at.ambient)
+                };
+                let color = paint.color;
+                row[x] = [
+                    to_u8(linear_channel_to_srgb(color.x)),
+                    to_u8(linear_channel_to_srgb(color.y)),
+                    to_u8(linear_channel_to_srgb(color.z)),
+                    to_u8(paint.gloss * 0.5),
+                ];
+                row_regions[x] = paint.regions.map(to_u8);
+            }
+        });
+    SkinTextures {
+        size: size as u32,
+        color_srgb,
+        regions,
+        uv_min,
+        uv_max,
+    }
+}
+
+/// Which triangle covers each texel of a `size`×`size` texture (0 none, else index + 1).
+fn coverage(skin: &MeshPart, size: usize, to_texel: &impl Fn(Vec2) -> Vec2) -> Vec<u32> {
     let mut cover = vec![0u32; size * size];
     for (t, tri) in skin.indices.chunks_exact(3).enumerate() {
         let uv = [0, 1, 2].map(|k| to_texel(skin.uvs[tri[k] as usize]));
@@ -93,9 +137,13 @@ pub fn bake_skin_textures(
             }
         }
     }
-    // Grow the charts a few texels so filtering never reads the empty space between them.
+    cover
+}
+
+/// Grows the charts a few texels so filtering never reads the empty space between them.
+fn grow_charts(cover: &mut [u32], size: usize) {
     for _ in 0..6 {
-        let before = cover.clone();
+        let before = cover.to_vec();
         for y in 0..size {
             for x in 0..size {
                 if before[y * size + x] != 0 {
@@ -116,72 +164,59 @@ pub fn bake_skin_textures(
             }
         }
     }
+}
 
-    let painter = Painter::new(skin, landmarks, eyeballs, look);
-    let base = srgb_to_linear(look.base_srgb);
-    let mut color_srgb = vec![[0u8; 4]; size * size];
-    let mut regions = vec![[0u8; 4]; size * size];
-    color_srgb
-        .par_chunks_mut(size)
-        .zip(regions.par_chunks_mut(size))
-        .enumerate()
-        .for_each(|(y, (row, row_regions))| {
-            for x in 0..size {
-                let id = cover[y * size + x];
-                let paint = if id == 0 {
-                    Paint {
-                        color: base,
-                        gloss: 1.0,
-                        regions: [0.0; 4],
-                    }
-                } else {
-                    let t = (id - 1) as usize * 3;
-                    let tri = [
-                        skin.indices[t] as usize,
-                        skin.indices[t + 1] as usize,
-                        skin.indices[t + 2] as usize,
-                    ];
-                    let uv = tri.map(|i| to_texel(skin.uvs[i]));
-                    let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-                    let area = edge(uv[0], uv[1], uv[2]);
-                    let mut w = [
-                        edge(uv[1], uv[2], c) / area,
-                        edge(uv[2], uv[0], c) / area,
-                        0.0,
-                    ];
-                    w[2] = 1.0 - w[0] - w[1];
-                    // Texels grown past the triangle take its nearest point.
-                    let mut w = w.map(|v| v.max(0.0));
-                    let sum = (w[0] + w[1] + w[2]).max(1e-9);
-                    w = w.map(|v| v / sum);
-                    let p = skin.positions[tri[0]] * w[0]
-                        + skin.positions[tri[1]] * w[1]
-                        + skin.positions[tri[2]] * w[2];
-                    let n = (normals.get(tri[0]).copied().unwrap_or(Vec3::Z) * w[0]
-                        + normals.get(tri[1]).copied().unwrap_or(Vec3::Z) * w[1]
-                        + normals.get(tri[2]).copied().unwrap_or(Vec3::Z) * w[2])
-                        .normalize_or(Vec3::Z);
-                    let ao = ambient.get(tri[0]).copied().unwrap_or(1.0) * w[0]
-                        + ambient.get(tri[1]).copied().unwrap_or(1.0) * w[1]
-                        + ambient.get(tri[2]).copied().unwrap_or(1.0) * w[2];
-                    painter.paint(p, n, ao)
-                };
-                let color = paint.color;
-                row[x] = [
-                    to_u8(linear_channel_to_srgb(color.x)),
-                    to_u8(linear_channel_to_srgb(color.y)),
-                    to_u8(linear_channel_to_srgb(color.z)),
-                    to_u8(paint.gloss * 0.5),
-                ];
-                row_regions[x] = paint.regions.map(to_u8);
-            }
-        });
-    SkinTextures {
-        size: size as u32,
-        color_srgb,
-        regions,
-        uv_min,
-        uv_max,
+/// The point of the rest skin a texel covers, with its normal and baked ambient light.
+struct SkinPoint {
+    position: Vec3,
+    normal: Vec3,
+    ambient: f32,
+}
+
+impl SkinPoint {
+    /// The point of triangle `triangle` under the texel centre `texel`; texels grown past
+    /// the triangle take its nearest point.
+    fn of_texel(
+        skin: &MeshPart,
+        normals: &[Vec3],
+        ambient: &[f32],
+        triangle: u32,
+        texel: Vec2,
+        to_texel: &impl Fn(Vec2) -> Vec2,
+    ) -> SkinPoint {
+        let t = triangle as usize * 3;
+        let tri = [
+            skin.indices[t] as usize,
+            skin.indices[t + 1] as usize,
+            skin.indices[t + 2] as usize,
+        ];
+        let uv = tri.map(|i| to_texel(skin.uvs[i]));
+        let c = texel;
+        let area = edge(uv[0], uv[1], uv[2]);
+        let mut w = [
+            edge(uv[1], uv[2], c) / area,
+            edge(uv[2], uv[0], c) / area,
+            0.0,
+        ];
+        w[2] = 1.0 - w[0] - w[1];
+        let mut w = w.map(|v| v.max(0.0));
+        let sum = (w[0] + w[1] + w[2]).max(1e-9);
+        w = w.map(|v| v / sum);
+        let position = skin.positions[tri[0]] * w[0]
+            + skin.positions[tri[1]] * w[1]
+            + skin.positions[tri[2]] * w[2];
+        let normal = (normals.get(tri[0]).copied().unwrap_or(Vec3::Z) * w[0]
+            + normals.get(tri[1]).copied().unwrap_or(Vec3::Z) * w[1]
+            + normals.get(tri[2]).copied().unwrap_or(Vec3::Z) * w[2])
+            .normalize_or(Vec3::Z);
+        let ambient = ambient.get(tri[0]).copied().unwrap_or(1.0) * w[0]
+            + ambient.get(tri[1]).copied().unwrap_or(1.0) * w[1]
+            + ambient.get(tri[2]).copied().unwrap_or(1.0) * w[2];
+        SkinPoint {
+            position,
+            normal,
+            ambient,
+        }
     }
 }
 
@@ -403,8 +438,42 @@ impl<'a> Painter<'a> {
     /// Linear colour, gloss (specular multiplier) and region weights at rest point `p` with
     /// normal `n` and ambient `ao`.
     fn paint(&self, p: Vec3, n: Vec3, ao: f32) -> Paint {
-        let l = self.look;
         let q = p / MM; // millimetres, for the noise scales
+        let mut out = self.base_tone(q);
+        let front = n.z.max(0.0);
+        let d = p - self.center;
+        let azimuth = d.x.atan2(d.z).abs();
+        if let (Some(brow_y), Some(eye_y)) = (self.brow_y, self.eye_y) {
+            let hair = self.scalp(&mut out, p, q, (brow_y, eye_y), azimuth);
+            self.forehead_and_ears(&mut out, p, (brow_y, eye_y), front, azimuth, hair);
+        }
+        self.lids(&mut out, p);
+        self.cheeks_and_nose(&mut out, p);
+        if let Some(m) = &self.mouth {
+            self.lips(&mut out, m, p, q);
+            // Mucosa inside the mouth: behind the lip line and hidden from the sky.
+            let l = self.look;
+            let inside = m.inside_weight(p, ao, l.inner_mouth.depth_mm);
+            out.color = out
+                .color
+                .lerp(srgb_to_linear(l.inner_mouth.color_srgb), inside);
+            out.gloss *= 1.0 + 0.8 * inside;
+        }
+        for b in &self.brows {
+            let l = self.look;
+            let w = (l.brows.strength * self.brow_weight(b, p, q) * smoothstep(0.0, 0.3, front))
+                .clamp(0.0, 1.0);
+            let hair = srgb_to_linear(l.brows.color_srgb);
+            out.color = out.color.lerp(hair, w);
+            out.gloss *= 1.0 - 0.5 * w;
+        }
+        out.color = out.color.max(Vec3::ZERO);
+        out
+    }
+
+    /// The base tone with soft blotches and speckle at `q` (mm); plain gloss, no regions.
+    fn base_tone(&self, q: Vec3) -> Paint {
+        let l = self.look;
         let blotch = fbm(q * (1.0 / 18.0), 3) - 0.5;
         let speck = value_noise(q * 1.3) - 0.5;
         let mut c = self.base * (1.0 + 2.0 * l.blotches * blotch) * (1.0 + 2.0 * l.speckle * speck);
@@ -414,55 +483,79 @@ impl<'a> Painter<'a> {
             1.0,
             1.0 - 0.4 * l.blotches * blotch,
         );
-        let mut gloss = 1.0f32;
-
-        let front = n.z.max(0.0);
-        let d = p - self.center;
-        let azimuth = d.x.atan2(d.z).abs();
-        let mut regions = [0.0f32; 4];
-
-        // Short hair on the scalp, above a hairline that runs down from the forehead over the
-        // temples to the nape.
-        if let (Some(brow_y), Some(eye_y)) = (self.brow_y, self.eye_y) {
-            let s = &l.scalp;
-            let front_h = brow_y + s.front_above_brow_mm * MM;
-            let temple_h = eye_y + s.temple_above_eye_mm * MM;
-            let nape_h = eye_y - s.nape_below_eye_mm * MM;
-            let a = azimuth.to_degrees();
-            let wobble = (value_noise(q * 0.07) - 0.5) * s.edge_mm * MM;
-            let line = wobble
-                + if a < 75.0 {
-                    front_h + (temple_h - front_h) * smoothstep(20.0, 75.0, a)
-                } else {
-                    temple_h + (nape_h - temple_h) * smoothstep(100.0, 160.0, a)
-                };
-            let hair = smoothstep(line - s.edge_mm * MM, line + s.edge_mm * MM, p.y);
-            if hair > 0.0 {
-                let stubble = 0.8 + 0.2 * value_noise(q * 2.5);
-                let tone = srgb_to_linear(s.color_srgb) * (0.85 + 0.3 * value_noise(q * 0.3));
-                let cover = (s.strength * hair * stubble).clamp(0.0, 1.0);
-                c = c.lerp(tone, cover);
-                gloss *= 1.0 - 0.85 * cover;
-            }
-            // Tint regions: forehead between the brows and the hairline; ears.
-            let forehead_h = l.regions.forehead_height_mm * MM;
-            let forehead = smoothstep(brow_y, brow_y + 8.0 * MM, p.y)
-                * (1.0 - smoothstep(brow_y + forehead_h * 0.7, brow_y + forehead_h, p.y))
-                * smoothstep(0.2, 0.5, front)
-                * (1.0 - hair);
-            regions[2] = forehead;
-            let ear_band = smoothstep(eye_y + 15.0 * MM, eye_y + 5.0 * MM, p.y)
-                * smoothstep(eye_y - 55.0 * MM, eye_y - 40.0 * MM, p.y);
-            regions[3] = smoothstep(60.0, 80.0, azimuth.to_degrees())
-                * (1.0 - smoothstep(110.0, 130.0, azimuth.to_degrees()))
-                * ear_band;
+        Paint {
+            color: c,
+            gloss: 1.0,
+            regions: [0.0; 4],
         }
+    }
 
+    /// Short hair on the scalp, above a hairline that runs down from the forehead over the
+    /// temples to the nape. Returns how much hair covers `p`.
+    fn scalp(
+        &self,
+        out: &mut Paint,
+        p: Vec3,
+        q: Vec3,
+        (brow_y, eye_y): (f32, f32),
+        azimuth: f32,
+    ) -> f32 {
+        let s = &self.look.scalp;
+        let front_h = brow_y + s.front_above_brow_mm * MM;
+        let temple_h = eye_y + s.temple_above_eye_mm * MM;
+        let nape_h = eye_y - s.nape_below_eye_mm * MM;
+        let a = azimuth.to_degrees();
+        let wobble = (value_noise(q * 0.07) - 0.5) * s.edge_mm * MM;
+        let line = wobble
+            + if a < 75.0 {
+                front_h + (temple_h - front_h) * smoothstep(20.0, 75.0, a)
+            } else {
+                temple_h + (nape_h - temple_h) * smoothstep(100.0, 160.0, a)
+            };
+        let hair = smoothstep(line - s.edge_mm * MM, line + s.edge_mm * MM, p.y);
+        if hair > 0.0 {
+            let stubble = 0.8 + 0.2 * value_noise(q * 2.5);
+            let tone = srgb_to_linear(s.color_srgb) * (0.85 + 0.3 * value_noise(q * 0.3));
+            let cover = (s.strength * hair * stubble).clamp(0.0, 1.0);
+            out.color = out.color.lerp(tone, cover);
+            out.gloss *= 1.0 - 0.85 * cover;
+        }
+        hair
+    }
+
+    /// Tint regions: forehead between the brows and the hairline; ears.
+    fn forehead_and_ears(
+        &self,
+        out: &mut Paint,
+        p: Vec3,
+        (brow_y, eye_y): (f32, f32),
+        front: f32,
+        azimuth: f32,
+        hair: f32,
+    ) {
+        let forehead_h = self.look.regions.forehead_height_mm * MM;
+        let forehead = smoothstep(brow_y, brow_y + 8.0 * MM, p.y)
+            * (1.0 - smoothstep(brow_y + forehead_h * 0.7, brow_y + forehead_h, p.y))
+            * smoothstep(0.2, 0.5, front)
+            * (1.0 - hair);
+        out.regions[2] = forehead;
+        let ear_band = smoothstep(eye_y + 15.0 * MM, eye_y + 5.0 * MM, p.y)
+            * smoothstep(eye_y - 55.0 * MM, eye_y - 40.0 * MM, p.y);
+        out.regions[3] = smoothstep(60.0, 80.0, azimuth.to_degrees())
+            * (1.0 - smoothstep(110.0, 130.0, azimuth.to_degrees()))
+            * ear_band;
+    }
+
+    /// Darker lids around the eyes, and the lid margins, where the lashes grow, darker still:
+    /// the upper one more.
+    fn lids(&self, out: &mut Paint, p: Vec3) {
+        let l = self.look;
         for e in &self.eyes {
             let w = gauss((p - *e).length(), l.lids.radius_mm * MM);
-            c = c.lerp(srgb_to_linear(l.lids.color_srgb), l.lids.strength * w);
+            out.color = out
+                .color
+                .lerp(srgb_to_linear(l.lids.color_srgb), l.lids.strength * w);
         }
-        // The lid margins, where the lashes grow, are darker: the upper one more.
         for (centre, r) in &self.eyeballs {
             let rel = p - *centre;
             if rel.z > 0.0 {
@@ -474,12 +567,17 @@ impl<'a> Painter<'a> {
                 } else {
                     ll.lower_strength
                 };
-                c = c.lerp(
+                out.color = out.color.lerp(
                     srgb_to_linear(ll.color_srgb),
                     (strength * w).clamp(0.0, 1.0),
                 );
             }
         }
+    }
+
+    /// Redder cheeks and nose, and their tint regions.
+    fn cheeks_and_nose(&self, out: &mut Paint, p: Vec3) {
+        let l = self.look;
         let mut cheek = 0.0f32;
         let mut cheek_region = 0.0f32;
         for k in &self.cheeks {
@@ -487,63 +585,49 @@ impl<'a> Painter<'a> {
             cheek = cheek.max(gauss(dist, l.cheeks.radius_mm * MM));
             cheek_region = cheek_region.max(gauss(dist, l.regions.cheeks_radius_mm * MM));
         }
-        c = c.lerp(
+        out.color = out.color.lerp(
             srgb_to_linear(l.cheeks.color_srgb),
             l.cheeks.strength * cheek,
         );
-        regions[0] = cheek_region;
+        out.regions[0] = cheek_region;
         if let Some(tip) = self.nose {
             let dist = (p - tip).length();
-            c = c.lerp(
+            out.color = out.color.lerp(
                 srgb_to_linear(l.nose.color_srgb),
                 l.nose.strength * gauss(dist, l.nose.radius_mm * MM),
             );
-            regions[1] = gauss(dist, l.regions.nose_radius_mm * MM);
+            out.regions[1] = gauss(dist, l.regions.nose_radius_mm * MM);
         }
-        if let Some(m) = &self.mouth {
-            let loc = m.local(p);
-            // Red of the lips: a band around the lip line, tapering to the corners, with a
-            // Cupid's bow on the upper lip.
-            let reach = m.half_width + l.lips.corner_extra_mm * MM;
-            let u = loc.x / reach;
-            if u.abs() < 1.0 && loc.z > -l.inner_mouth.depth_mm * MM {
-                let taper = (1.0 - u * u).max(0.0).sqrt();
-                // Cupid's bow: the upper border peaks either side of the philtrum.
-                let bow = 1.0 + 0.14 * (-((u.abs() - 0.22) / 0.14).powi(2)).exp()
-                    - 0.12 * (-(u / 0.08).powi(2)).exp();
-                let up0 = m.upper_height.unwrap_or(l.lips.upper_height_mm * MM);
-                let down0 = m.lower_height.unwrap_or(l.lips.lower_height_mm * MM);
-                let up = up0 * taper.powf(0.7) * bow;
-                let down = down0 * taper;
-                let e = l.lips.edge_mm * MM;
-                // The upper border is a crisp line, the lower one fades.
-                let band = smoothstep(-down - 1.6 * e, -down + e, loc.y)
-                    * (1.0 - smoothstep(up - 0.4 * e, up + 0.6 * e, loc.y));
-                // Fine vertical lines of the lips.
-                let lines = 0.9 + 0.1 * value_noise(Vec3::new(q.x * 1.8, q.y * 0.15, q.z * 1.8));
-                let w = l.lips.strength * band;
-                c = c.lerp(srgb_to_linear(l.lips.color_srgb) * lines, w);
-                gloss *= 1.0 + 0.7 * band;
-                // The line where the lips meet is darker.
-                let seam = (1.0 - smoothstep(0.3 * MM, 1.2 * MM, loc.y.abs())) * taper.sqrt();
-                c *= 1.0 - 0.45 * seam;
-            }
-            // Mucosa inside the mouth: behind the lip line and hidden from the sky.
-            let inside = m.inside_weight(p, ao, l.inner_mouth.depth_mm);
-            c = c.lerp(srgb_to_linear(l.inner_mouth.color_srgb), inside);
-            gloss *= 1.0 + 0.8 * inside;
-        }
-        for b in &self.brows {
-            let w = (l.brows.strength * self.brow_weight(b, p, q) * smoothstep(0.0, 0.3, front))
-                .clamp(0.0, 1.0);
-            let hair = srgb_to_linear(l.brows.color_srgb);
-            c = c.lerp(hair, w);
-            gloss *= 1.0 - 0.5 * w;
-        }
-        Paint {
-            color: c.max(Vec3::ZERO),
-            gloss,
-            regions,
+    }
+
+    /// Red of the lips: a band around the lip line, tapering to the corners, with a Cupid's
+    /// bow on the upper lip.
+    fn lips(&self, out: &mut Paint, m: &MouthFrame, p: Vec3, q: Vec3) {
+        let l = self.look;
+        let loc = m.local(p);
+        let reach = m.half_width + l.lips.corner_extra_mm * MM;
+        let u = loc.x / reach;
+        if u.abs() < 1.0 && loc.z > -l.inner_mouth.depth_mm * MM {
+            let taper = (1.0 - u * u).max(0.0).sqrt();
+            // Cupid's bow: the upper border peaks either side of the philtrum.
+            let bow = 1.0 + 0.14 * (-((u.abs() - 0.22) / 0.14).powi(2)).exp()
+                - 0.12 * (-(u / 0.08).powi(2)).exp();
+            let up0 = m.upper_height.unwrap_or(l.lips.upper_height_mm * MM);
+            let down0 = m.lower_height.unwrap_or(l.lips.lower_height_mm * MM);
+            let up = up0 * taper.powf(0.7) * bow;
+            let down = down0 * taper;
+            let e = l.lips.edge_mm * MM;
+            // The upper border is a crisp line, the lower one fades.
+            let band = smoothstep(-down - 1.6 * e, -down + e, loc.y)
+                * (1.0 - smoothstep(up - 0.4 * e, up + 0.6 * e, loc.y));
+            // Fine vertical lines of the lips.
+            let lines = 0.9 + 0.1 * value_noise(Vec3::new(q.x * 1.8, q.y * 0.15, q.z * 1.8));
+            let w = l.lips.strength * band;
+            out.color = out.color.lerp(srgb_to_linear(l.lips.color_srgb) * lines, w);
+            out.gloss *= 1.0 + 0.7 * band;
+            // The line where the lips meet is darker.
+            let seam = (1.0 - smoothstep(0.3 * MM, 1.2 * MM, loc.y.abs())) * taper.sqrt();
+            out.color *= 1.0 - 0.45 * seam;
         }
     }
 

@@ -236,6 +236,90 @@ fn parse_dynamics(name: &str, s: &str) -> Result<DynamicsValue, String> {
     ))
 }
 
+/// MaryXML's `emotion`: a point `a=…,e=…,p=…` (`value` as written, `v` trimmed).
+fn parse_emotion(v: &str, value: &str) -> Result<EmotionPoint, SettingError> {
+    let spec: crate::emotion::EmotionSpec = v
+        .parse()
+        .map_err(|e: crate::emotion::EmotionError| e.to_string())?;
+    match spec {
+        crate::emotion::EmotionSpec::Cartesian(p) => Ok(p),
+        _ => Err(SettingError::Invalid(format!(
+            "`emotion` takes `a=…,e=…,p=…`, got `{value}`"
+        ))),
+    }
+}
+
+/// MaryXML's `pitch`: a signed percentage, semitones, a signed change in Hz or a positive
+/// frequency.
+fn parse_pitch(v: &str, value: &str) -> Result<PitchValue, SettingError> {
+    Ok(if let Some(n) = v.strip_suffix('%') {
+        if !is_signed(n) {
+            return Err(SettingError::Invalid(format!(
+                "`pitch` percentages are signed (`+15%`), got `{value}`"
+            )));
+        }
+        PitchValue::Percent(parse_num(n)?)
+    } else if let Some(n) = v.strip_suffix("st") {
+        PitchValue::Semitones(parse_num(n)?)
+    } else if is_signed(v) {
+        PitchValue::HzDelta(parse_num(v.trim_end_matches("Hz"))?)
+    } else {
+        let hz = parse_num(v.trim_end_matches("Hz"))?;
+        if hz <= 0.0 {
+            return Err(SettingError::Invalid(format!(
+                "`pitch` must be positive, got `{value}`"
+            )));
+        }
+        PitchValue::Hz(hz)
+    })
+}
+
+/// MaryXML's `range`: a signed percentage, semitones (signed: a change), a signed change in
+/// Hz or a width in Hz.
+fn parse_range(v: &str, value: &str) -> Result<RangeValue, SettingError> {
+    Ok(if let Some(n) = v.strip_suffix('%') {
+        if !is_signed(n) {
+            return Err(SettingError::Invalid(format!(
+                "`range` percentages are signed (`+25%`), got `{value}`"
+            )));
+        }
+        RangeValue::Percent(parse_num(n)?)
+    } else if let Some(n) = v.strip_suffix("st") {
+        if is_signed(n) {
+            RangeValue::SemitonesDelta(parse_num(n)?)
+        } else {
+            RangeValue::Semitones(parse_num(n)?)
+        }
+    } else if is_signed(v) {
+        RangeValue::HzDelta(parse_num(v.trim_end_matches("Hz"))?)
+    } else {
+        RangeValue::Hz(parse_num(v.trim_end_matches("Hz"))?)
+    })
+}
+
+/// MaryXML's `volume`: a keyword, a percent change or a level on the 0-100 scale.
+fn parse_volume(v: &str, value: &str) -> Result<VolumeValue, SettingError> {
+    Ok(match v {
+        "silent" => VolumeValue::Absolute(0.0),
+        "soft" => VolumeValue::Absolute(25.0),
+        "medium" => VolumeValue::Absolute(50.0),
+        "loud" => VolumeValue::Absolute(75.0),
+        _ => {
+            if let Some(n) = v.strip_suffix('%') {
+                VolumeValue::Delta(parse_num(n)?)
+            } else {
+                let x = parse_num(v)?;
+                if !(0.0..=100.0).contains(&x) {
+                    return Err(SettingError::Invalid(format!(
+                        "`volume` lies in 0-100, got `{value}`"
+                    )));
+                }
+                VolumeValue::Absolute(x)
+            }
+        }
+    })
+}
+
 /// `x` rounded to two decimals, as MaryXML writes numbers. Numbers too large to have
 /// decimals (beyond 2^52 / 100) are themselves, so that no finite number overflows here.
 pub fn round2(x: f64) -> f64 {
@@ -274,19 +358,7 @@ impl ProsodyAttrs {
         };
         self.pitch_dynamics = self.pitch_dynamics.map(dynamics);
         self.range_dynamics = self.range_dynamics.map(dynamics);
-        for v in [
-            &mut self.accent_prominence,
-            &mut self.accent_slope,
-            &mut self.rate,
-            &mut self.number_of_pauses,
-            &mut self.pause_duration,
-            &mut self.vowel_duration,
-            &mut self.nasal_duration,
-            &mut self.liquid_duration,
-            &mut self.plosive_duration,
-            &mut self.fricative_duration,
-            &mut self.glide_duration,
-        ] {
+        for (_, v) in self.percent_deltas_mut() {
             *v = v.map(r);
         }
         self.volume = self.volume.map(|v| match v {
@@ -367,19 +439,7 @@ impl ProsodyAttrs {
                 None => {}
             }
         }
-        for (name, v) in [
-            ("accent-prominence", self.accent_prominence),
-            ("accent-slope", self.accent_slope),
-            ("rate", self.rate),
-            ("number-of-pauses", self.number_of_pauses),
-            ("pause-duration", self.pause_duration),
-            ("vowel-duration", self.vowel_duration),
-            ("nasal-duration", self.nasal_duration),
-            ("liquid-duration", self.liquid_duration),
-            ("plosive-duration", self.plosive_duration),
-            ("fricative-duration", self.fricative_duration),
-            ("glide-duration", self.glide_duration),
-        ] {
+        for (name, v) in self.percent_deltas() {
             if let Some(x) = v {
                 pct(name, x)?;
             }
@@ -433,21 +493,11 @@ impl ProsodyAttrs {
             ("range", range),
             ("pitch-dynamics", dynamics(self.pitch_dynamics)),
             ("range-dynamics", dynamics(self.range_dynamics)),
-            ("accent-prominence", self.accent_prominence),
-            ("accent-slope", self.accent_slope),
-            ("rate", self.rate),
-            ("number-of-pauses", self.number_of_pauses),
-            ("pause-duration", self.pause_duration),
-            ("vowel-duration", self.vowel_duration),
-            ("nasal-duration", self.nasal_duration),
-            ("liquid-duration", self.liquid_duration),
-            ("plosive-duration", self.plosive_duration),
-            ("fricative-duration", self.fricative_duration),
-            ("glide-duration", self.glide_duration),
-            ("volume", volume),
         ];
         named
             .into_iter()
+            .chain(self.percent_deltas())
+            .chain([("volume", volume)])
             .find_map(|(n, v)| v.filter(|x| !x.is_finite()).map(|x| (n, x)))
     }
 
@@ -464,75 +514,20 @@ impl ProsodyAttrs {
 
     fn set_value(&mut self, name: &str, value: &str) -> Result<(), SettingError> {
         let v = value.trim();
+        if let Some((_, slot)) = self
+            .percent_deltas_mut()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+        {
+            *slot = Some(parse_percent_delta(name, v)?);
+            return Ok(());
+        }
         match name {
-            "emotion" => {
-                let spec: crate::emotion::EmotionSpec = v
-                    .parse()
-                    .map_err(|e: crate::emotion::EmotionError| e.to_string())?;
-                match spec {
-                    crate::emotion::EmotionSpec::Cartesian(p) => self.emotion = Some(p),
-                    _ => {
-                        return Err(SettingError::Invalid(format!(
-                            "`emotion` takes `a=…,e=…,p=…`, got `{value}`"
-                        )))
-                    }
-                }
-            }
-            "pitch" => {
-                self.pitch = Some(if let Some(n) = v.strip_suffix('%') {
-                    if !is_signed(n) {
-                        return Err(SettingError::Invalid(format!(
-                            "`pitch` percentages are signed (`+15%`), got `{value}`"
-                        )));
-                    }
-                    PitchValue::Percent(parse_num(n)?)
-                } else if let Some(n) = v.strip_suffix("st") {
-                    PitchValue::Semitones(parse_num(n)?)
-                } else if is_signed(v) {
-                    PitchValue::HzDelta(parse_num(v.trim_end_matches("Hz"))?)
-                } else {
-                    let hz = parse_num(v.trim_end_matches("Hz"))?;
-                    if hz <= 0.0 {
-                        return Err(SettingError::Invalid(format!(
-                            "`pitch` must be positive, got `{value}`"
-                        )));
-                    }
-                    PitchValue::Hz(hz)
-                })
-            }
-            "range" => {
-                self.range = Some(if let Some(n) = v.strip_suffix('%') {
-                    if !is_signed(n) {
-                        return Err(SettingError::Invalid(format!(
-                            "`range` percentages are signed (`+25%`), got `{value}`"
-                        )));
-                    }
-                    RangeValue::Percent(parse_num(n)?)
-                } else if let Some(n) = v.strip_suffix("st") {
-                    if is_signed(n) {
-                        RangeValue::SemitonesDelta(parse_num(n)?)
-                    } else {
-                        RangeValue::Semitones(parse_num(n)?)
-                    }
-                } else if is_signed(v) {
-                    RangeValue::HzDelta(parse_num(v.trim_end_matches("Hz"))?)
-                } else {
-                    RangeValue::Hz(parse_num(v.trim_end_matches("Hz"))?)
-                })
-            }
+            "emotion" => self.emotion = Some(parse_emotion(v, value)?),
+            "pitch" => self.pitch = Some(parse_pitch(v, value)?),
+            "range" => self.range = Some(parse_range(v, value)?),
             "pitch-dynamics" => self.pitch_dynamics = Some(parse_dynamics(name, v)?),
             "range-dynamics" => self.range_dynamics = Some(parse_dynamics(name, v)?),
-            "accent-prominence" => self.accent_prominence = Some(parse_percent_delta(name, v)?),
-            "accent-slope" => self.accent_slope = Some(parse_percent_delta(name, v)?),
-            "rate" => self.rate = Some(parse_percent_delta(name, v)?),
-            "number-of-pauses" => self.number_of_pauses = Some(parse_percent_delta(name, v)?),
-            "pause-duration" => self.pause_duration = Some(parse_percent_delta(name, v)?),
-            "vowel-duration" => self.vowel_duration = Some(parse_percent_delta(name, v)?),
-            "nasal-duration" => self.nasal_duration = Some(parse_percent_delta(name, v)?),
-            "liquid-duration" => self.liquid_duration = Some(parse_percent_delta(name, v)?),
-            "plosive-duration" => self.plosive_duration = Some(parse_percent_delta(name, v)?),
-            "fricative-duration" => self.fricative_duration = Some(parse_percent_delta(name, v)?),
-            "glide-duration" => self.glide_duration = Some(parse_percent_delta(name, v)?),
             "preferred-accent-shape" => {
                 self.accent_shape = Some(match v {
                     "rising" => AccentShape::Rising,
@@ -556,27 +551,7 @@ impl ProsodyAttrs {
                     }
                 })
             }
-            "volume" => {
-                self.volume = Some(match v {
-                    "silent" => VolumeValue::Absolute(0.0),
-                    "soft" => VolumeValue::Absolute(25.0),
-                    "medium" => VolumeValue::Absolute(50.0),
-                    "loud" => VolumeValue::Absolute(75.0),
-                    _ => {
-                        if let Some(n) = v.strip_suffix('%') {
-                            VolumeValue::Delta(parse_num(n)?)
-                        } else {
-                            let x = parse_num(v)?;
-                            if !(0.0..=100.0).contains(&x) {
-                                return Err(SettingError::Invalid(format!(
-                                    "`volume` lies in 0-100, got `{value}`"
-                                )));
-                            }
-                            VolumeValue::Absolute(x)
-                        }
-                    }
-                })
-            }
+            "volume" => self.volume = Some(parse_volume(v, value)?),
             other => {
                 return Err(SettingError::Unknown {
                     name: other.to_string(),
@@ -584,6 +559,41 @@ impl ProsodyAttrs {
             }
         }
         Ok(())
+    }
+
+    /// The attributes that are signed percent changes, by their MaryXML names, in the order
+    /// they are checked.
+    fn percent_deltas(&self) -> [(&'static str, Option<f64>); 11] {
+        [
+            ("accent-prominence", self.accent_prominence),
+            ("accent-slope", self.accent_slope),
+            ("rate", self.rate),
+            ("number-of-pauses", self.number_of_pauses),
+            ("pause-duration", self.pause_duration),
+            ("vowel-duration", self.vowel_duration),
+            ("nasal-duration", self.nasal_duration),
+            ("liquid-duration", self.liquid_duration),
+            ("plosive-duration", self.plosive_duration),
+            ("fricative-duration", self.fricative_duration),
+            ("glide-duration", self.glide_duration),
+        ]
+    }
+
+    /// [`Self::percent_deltas`], to set.
+    fn percent_deltas_mut(&mut self) -> [(&'static str, &mut Option<f64>); 11] {
+        [
+            ("accent-prominence", &mut self.accent_prominence),
+            ("accent-slope", &mut self.accent_slope),
+            ("rate", &mut self.rate),
+            ("number-of-pauses", &mut self.number_of_pauses),
+            ("pause-duration", &mut self.pause_duration),
+            ("vowel-duration", &mut self.vowel_duration),
+            ("nasal-duration", &mut self.nasal_duration),
+            ("liquid-duration", &mut self.liquid_duration),
+            ("plosive-duration", &mut self.plosive_duration),
+            ("fricative-duration", &mut self.fricative_duration),
+            ("glide-duration", &mut self.glide_duration),
+        ]
     }
 
     /// The attributes as MaryXML writes them, in a fixed order.
@@ -646,10 +656,9 @@ impl ProsodyAttrs {
             ));
         }
         let pct = |x: f64| format!("{}%", fmt_signed(x));
-        for (name, v) in [
-            ("accent-slope", self.accent_slope),
-            ("accent-prominence", self.accent_prominence),
-        ] {
+        // MARY's order: the accent's slope before its prominence, the boundary, then the rest.
+        let [prominence, slope, rest @ ..] = self.percent_deltas();
+        for (name, v) in [slope, prominence] {
             if let Some(x) = v {
                 out.push((name, pct(x)));
             }
@@ -664,17 +673,7 @@ impl ProsodyAttrs {
                 .to_string(),
             ));
         }
-        for (name, v) in [
-            ("rate", self.rate),
-            ("number-of-pauses", self.number_of_pauses),
-            ("pause-duration", self.pause_duration),
-            ("vowel-duration", self.vowel_duration),
-            ("nasal-duration", self.nasal_duration),
-            ("liquid-duration", self.liquid_duration),
-            ("plosive-duration", self.plosive_duration),
-            ("fricative-duration", self.fricative_duration),
-            ("glide-duration", self.glide_duration),
-        ] {
+        for (name, v) in rest {
             if let Some(x) = v {
                 out.push((name, pct(x)));
             }

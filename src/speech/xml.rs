@@ -18,7 +18,7 @@
 
 use super::error::{PositionCursor, SpeechError, XmlPosition};
 use crate::limits::MAX_NESTING_DEPTH;
-use quick_xml::events::Event;
+use quick_xml::events::{BytesRef, BytesStart, Event};
 use quick_xml::reader::Reader;
 
 /// The XML namespace (for `xml:lang`).
@@ -159,19 +159,17 @@ fn unescape_attr(raw: &str) -> Result<String, String> {
 /// Parses a whole document into its root element. Elements nested deeper than
 /// [`MAX_NESTING_DEPTH`] are refused (so no walk over the tree can exhaust the stack).
 pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
-    let err_at = |offset: usize, message: String| SpeechError::Xml {
-        format,
-        position: XmlPosition::of(text, offset),
-        message,
-    };
     let mut reader = Reader::from_str(text);
     reader.config_mut().check_end_names = true;
     reader.config_mut().trim_text(false);
-
-    let mut stack: Vec<Element> = Vec::new();
-    let mut scopes: Vec<Scope> = Vec::new();
-    let mut root: Option<Element> = None;
-    let mut positions = PositionCursor::new(text);
+    let mut tree = TreeBuilder {
+        text,
+        format,
+        stack: Vec::new(),
+        scopes: Vec::new(),
+        root: None,
+        positions: PositionCursor::new(text),
+    };
 
     loop {
         let before = reader.buffer_position() as usize;
@@ -180,7 +178,7 @@ pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
             Err(e) => {
                 let at = reader.error_position() as usize;
                 let msg = e.to_string();
-                return Err(err_at(at, msg));
+                return Err(tree.err_at(at, msg));
             }
         };
         // The event's text starts after any whitespace the reader skipped; point at the `<`.
@@ -188,129 +186,190 @@ pub fn parse(text: &str, format: &'static str) -> Result<Element, SpeechError> {
             .find(|c: char| !c.is_whitespace())
             .map_or(before, |i| before + i);
         match event {
-            Event::Start(ref e) | Event::Empty(ref e) => {
-                let is_empty = matches!(event, Event::Empty(_));
-                if root.is_some() && stack.is_empty() {
-                    return Err(err_at(
-                        start,
-                        "a document has one root element; found another after it".into(),
-                    ));
-                }
-                if stack.len() >= MAX_NESTING_DEPTH {
-                    return Err(err_at(
-                        start,
-                        format!(
-                            "elements are nested more than {MAX_NESTING_DEPTH} deep, the limit of markup"
-                        ),
-                    ));
-                }
-                let qname = e.name().0.to_string();
-                let mut attrs: Vec<(String, String)> = Vec::new();
-                let mut decls = Vec::new();
-                for a in e.attributes() {
-                    let a = a.map_err(|ae| err_at(start, format!("in <{qname}>: {ae}")))?;
-                    let key = a.key.0.to_string();
-                    let value = unescape_attr(&a.value).map_err(|m| {
-                        err_at(start, format!("in <{qname}> attribute `{key}`: {m}"))
-                    })?;
-                    if key == "xmlns" {
-                        decls.push((String::new(), value.clone()));
-                    } else if let Some(p) = key.strip_prefix("xmlns:") {
-                        decls.push((p.to_string(), value.clone()));
-                    }
-                    attrs.push((key, value));
-                }
-                scopes.push(Scope { decls });
-                let (prefix, local) = match qname.split_once(':') {
-                    Some((p, l)) => (p, l),
-                    None => ("", qname.as_str()),
-                };
-                let ns = resolve(&scopes, prefix).map(str::to_string);
-                if !prefix.is_empty() && ns.is_none() {
-                    return Err(err_at(
-                        start,
-                        format!("prefix `{prefix}` of <{qname}> is not declared"),
-                    ));
-                }
-                let el = Element {
-                    name: local.to_string(),
-                    ns,
-                    attrs,
-                    children: Vec::new(),
-                    offset: start,
-                    position: positions.at(start),
-                };
-                if is_empty {
-                    scopes.pop();
-                    match stack.last_mut() {
-                        Some(parent) => parent.children.push(Node::Element(el)),
-                        None => root = Some(el),
-                    }
-                } else {
-                    stack.push(el);
-                }
-            }
-            Event::End(_) => {
-                scopes.pop();
-                let Some(el) = stack.pop() else {
-                    return Err(err_at(start, "closing tag without an opening tag".into()));
-                };
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(Node::Element(el)),
-                    None => root = Some(el),
-                }
-            }
-            Event::Text(t) => {
-                let content = t.xml10_content();
-                match stack.last_mut() {
-                    Some(parent) => push_text(parent, &content, before),
-                    None => {
-                        if !content.trim().is_empty() {
-                            return Err(err_at(start, "text outside the root element".into()));
-                        }
-                    }
-                }
-            }
-            Event::CData(c) => {
-                let content = c.into_inner().into_owned();
-                match stack.last_mut() {
-                    Some(parent) => push_text(parent, &content, before),
-                    None => return Err(err_at(start, "CDATA outside the root element".into())),
-                }
-            }
-            Event::GeneralRef(r) => {
-                let s: String = match r.resolve_char_ref() {
-                    Ok(Some(c)) => c.to_string(),
-                    Ok(None) => match predefined(&r) {
-                        Some(s) => s.to_string(),
-                        None => {
-                            return Err(err_at(
-                                start,
-                                format!("unknown entity `&{};` (only the five XML entities and character references are supported)", &*r),
-                            ))
-                        }
-                    },
-                    Err(e) => return Err(err_at(start, e.to_string())),
-                };
-                match stack.last_mut() {
-                    Some(parent) => push_text(parent, &s, before),
-                    None => return Err(err_at(start, "reference outside the root element".into())),
-                }
-            }
+            Event::Start(ref e) => tree.open(e, start, false)?,
+            Event::Empty(ref e) => tree.open(e, start, true)?,
+            Event::End(_) => tree.close(start)?,
+            Event::Text(t) => tree.text(&t.xml10_content(), before, start)?,
+            Event::CData(c) => tree.cdata(&c.into_inner(), before, start)?,
+            Event::GeneralRef(r) => tree.reference(&r, before, start)?,
             Event::Eof => break,
             Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
         }
     }
-    if let Some(open) = stack.last() {
-        return Err(err_at(
-            text.len(),
-            format!(
-                "the document ends inside <{}> opened at {}",
-                open.name, open.position
-            ),
-        ));
+    tree.finish()
+}
+
+/// The elements open while a document is read, the namespace scopes they declare, and the
+/// root once it is closed.
+struct TreeBuilder<'t> {
+    text: &'t str,
+    format: &'static str,
+    stack: Vec<Element>,
+    scopes: Vec<Scope>,
+    root: Option<Element>,
+    positions: PositionCursor<'t>,
+}
+
+impl TreeBuilder<'_> {
+    fn err_at(&self, offset: usize, message: String) -> SpeechError {
+        SpeechError::Xml {
+            format: self.format,
+            position: XmlPosition::of(self.text, offset),
+            message,
+        }
     }
-    root.ok_or_else(|| err_at(0, "the document is empty (no root element)".into()))
+
+    /// A start tag (or an empty element): its attributes unescaped, its namespace
+    /// declarations scoped, its name resolved; an empty element is closed at once.
+    fn open(&mut self, e: &BytesStart, start: usize, is_empty: bool) -> Result<(), SpeechError> {
+        if self.root.is_some() && self.stack.is_empty() {
+            return Err(self.err_at(
+                start,
+                "a document has one root element; found another after it".into(),
+            ));
+        }
+        if self.stack.len() >= MAX_NESTING_DEPTH {
+            return Err(self.err_at(
+                start,
+                format!(
+                    "elements are nested more than {MAX_NESTING_DEPTH} deep, the limit of markup"
+                ),
+            ));
+        }
+        let qname = e.name().0.to_string();
+        let (attrs, decls) = self.attributes(e, &qname, start)?;
+        self.scopes.push(Scope { decls });
+        let (prefix, local) = match qname.split_once(':') {
+            Some((p, l)) => (p, l),
+            None => ("", qname.as_str()),
+        };
+        let ns = resolve(&self.scopes, prefix).map(str::to_string);
+        if !prefix.is_empty() && ns.is_none() {
+            return Err(self.err_at(
+                start,
+                format!("prefix `{prefix}` of <{qname}> is not declared"),
+            ));
+        }
+        let el = Element {
+            name: local.to_string(),
+            ns,
+            attrs,
+            children: Vec::new(),
+            offset: start,
+            position: self.positions.at(start),
+        };
+        if is_empty {
+            self.scopes.pop();
+            self.attach(el);
+        } else {
+            self.stack.push(el);
+        }
+        Ok(())
+    }
+
+    /// A start tag's attributes, values unescaped, and the namespaces it declares.
+    #[allow(clippy::type_complexity)]
+    fn attributes(
+        &self,
+        e: &BytesStart,
+        qname: &str,
+        start: usize,
+    ) -> Result<(Vec<(String, String)>, Vec<(String, String)>), SpeechError> {
+        let mut attrs: Vec<(String, String)> = Vec::new();
+        let mut decls = Vec::new();
+        for a in e.attributes() {
+            let a = a.map_err(|ae| self.err_at(start, format!("in <{qname}>: {ae}")))?;
+            let key = a.key.0.to_string();
+            let value = unescape_attr(&a.value)
+                .map_err(|m| self.err_at(start, format!("in <{qname}> attribute `{key}`: {m}")))?;
+            if key == "xmlns" {
+                decls.push((String::new(), value.clone()));
+            } else if let Some(p) = key.strip_prefix("xmlns:") {
+                decls.push((p.to_string(), value.clone()));
+            }
+            attrs.push((key, value));
+        }
+        Ok((attrs, decls))
+    }
+
+    /// An element complete: a child of the open element, or the root.
+    fn attach(&mut self, el: Element) {
+        match self.stack.last_mut() {
+            Some(parent) => parent.children.push(Node::Element(el)),
+            None => self.root = Some(el),
+        }
+    }
+
+    /// An end tag.
+    fn close(&mut self, start: usize) -> Result<(), SpeechError> {
+        self.scopes.pop();
+        let Some(el) = self.stack.pop() else {
+            return Err(self.err_at(start, "closing tag without an opening tag".into()));
+        };
+        self.attach(el);
+        Ok(())
+    }
+
+    /// Text; outside the root only whitespace may stand.
+    fn text(&mut self, content: &str, before: usize, start: usize) -> Result<(), SpeechError> {
+        match self.stack.last_mut() {
+            Some(parent) => push_text(parent, content, before),
+            None => {
+                if !content.trim().is_empty() {
+                    return Err(self.err_at(start, "text outside the root element".into()));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A CDATA section, read as text.
+    fn cdata(&mut self, content: &str, before: usize, start: usize) -> Result<(), SpeechError> {
+        match self.stack.last_mut() {
+            Some(parent) => push_text(parent, content, before),
+            None => return Err(self.err_at(start, "CDATA outside the root element".into())),
+        }
+        Ok(())
+    }
+
+    /// An entity or character reference in text: expanded into the text around it.
+    fn reference(&mut self, r: &BytesRef, before: usize, start: usize) -> Result<(), SpeechError> {
+        let s: String = match r.resolve_char_ref() {
+            Ok(Some(c)) => c.to_string(),
+            Ok(None) => match predefined(r) {
+                Some(s) => s.to_string(),
+                None => {
+                    return Err(self.err_at(
+                        start,
+                        format!("unknown entity `&{};` (only the five XML entities and character references are supported)", &**r),
+                    ))
+                }
+            },
+            Err(e) => return Err(self.err_at(start, e.to_string())),
+        };
+        match self.stack.last_mut() {
+            Some(parent) => push_text(parent, &s, before),
+            None => return Err(self.err_at(start, "reference outside the root element".into())),
+        }
+        Ok(())
+    }
+
+    /// The end of the document: nothing may be left open, and there must be a root.
+    fn finish(self) -> Result<Element, SpeechError> {
+        if let Some(open) = self.stack.last() {
+            return Err(self.err_at(
+                self.text.len(),
+                format!(
+                    "the document ends inside <{}> opened at {}",
+                    open.name, open.position
+                ),
+            ));
+        }
+        match self.root {
+            Some(root) => Ok(root),
+            None => Err(self.err_at(0, "the document is empty (no root element)".into())),
+        }
+    }
 }
 
 fn push_text(parent: &mut Element, s: &str, offset: usize) {

@@ -18,7 +18,9 @@
 //! ```
 
 use crate::emotion::{EmotionModel, EmotionPoint, AXIS_MAX};
-use egui::{Align2, Color32, FontId, Pos2, Rect, Response, Sense, Stroke, Ui, Vec2};
+use egui::{
+    Align2, Color32, FontId, Painter, Pos2, Rect, Response, Sense, Stroke, Ui, Vec2, Visuals,
+};
 
 /// The accessible label of the disc widget (tests and screen readers find it by this).
 pub const DISC_LABEL: &str = "Emotion disc";
@@ -59,62 +61,30 @@ impl<'a> EmotionDisc<'a> {
 
     /// Draws the disc and handles clicks and drags. The response is `changed()` when the point
     /// moved.
-    pub fn show(self, ui: &mut Ui) -> Response {
-        let (mut response, painter) =
+    pub fn show(mut self, ui: &mut Ui) -> Response {
+        let (response, painter) =
             ui.allocate_painter(Vec2::splat(self.diameter), Sense::click_and_drag());
         let rect = response.rect;
-        let centre = rect.center();
-        let radius = disc_radius(rect);
         let visuals = ui.visuals();
+        draw_background(&painter, rect, visuals);
+        self.draw_words(&painter, rect, visuals);
+        let response = self.interact(response, rect);
+        draw_chosen(&painter, point_to_screen(rect, self.point));
+
+        let (a, e) = (self.point.activation, self.point.evaluation);
+        response.widget_info(|| {
+            let mut info = egui::WidgetInfo::labeled(egui::Role::Canvas, true, DISC_LABEL);
+            info.value = Some(a.hypot(e));
+            info.current_text_value = Some(format!("activation {a:.1}, evaluation {e:.1}"));
+            info
+        });
+        response
+    }
+
+    /// Words: dots everywhere, labels where they fit. Basics first, then by source order.
+    fn draw_words(&self, painter: &Painter, rect: Rect, visuals: &Visuals) {
         let text_color = visuals.text_color();
         let weak = visuals.weak_text_color();
-        let faint = visuals.widgets.noninteractive.bg_stroke.color;
-
-        // Background, rings and axes.
-        painter.circle_filled(centre, radius, visuals.extreme_bg_color);
-        for ring in [0.25, 0.5, 0.75, 1.0] {
-            let width = if ring == 1.0 { 1.5 } else { 0.5 };
-            painter.circle_stroke(centre, radius * ring, Stroke::new(width, faint));
-        }
-        painter.line_segment(
-            [centre - Vec2::X * radius, centre + Vec2::X * radius],
-            Stroke::new(0.5, faint),
-        );
-        painter.line_segment(
-            [centre - Vec2::Y * radius, centre + Vec2::Y * radius],
-            Stroke::new(0.5, faint),
-        );
-        let caption = FontId::proportional(10.0);
-        painter.text(
-            centre - Vec2::Y * (radius + 2.0),
-            Align2::CENTER_BOTTOM,
-            "active",
-            caption.clone(),
-            weak,
-        );
-        painter.text(
-            centre + Vec2::Y * (radius + 2.0),
-            Align2::CENTER_TOP,
-            "passive",
-            caption.clone(),
-            weak,
-        );
-        painter.text(
-            centre - Vec2::X * (radius + 2.0),
-            Align2::RIGHT_CENTER,
-            "neg",
-            caption.clone(),
-            weak,
-        );
-        painter.text(
-            centre + Vec2::X * (radius + 2.0),
-            Align2::LEFT_CENTER,
-            "pos",
-            caption,
-            weak,
-        );
-
-        // Words: dots everywhere, labels where they fit. Basics first, then by source order.
         let word_font = FontId::proportional(10.5);
         let basic_font = FontId::proportional(12.5);
         let mut taken: Vec<Rect> = Vec::new();
@@ -125,7 +95,7 @@ impl<'a> EmotionDisc<'a> {
             painter.circle_stroke(pos, 4.5, Stroke::new(1.0, text_color));
             if self.labels {
                 place_label(
-                    &painter,
+                    painter,
                     &mut taken,
                     rect,
                     pos,
@@ -141,12 +111,15 @@ impl<'a> EmotionDisc<'a> {
             painter.circle_filled(pos, 1.8, weak);
             if self.labels && !basics.iter().any(|b| b.name == w.name) {
                 place_label(
-                    &painter, &mut taken, rect, pos, &w.name, &word_font, weak, 3.0,
+                    painter, &mut taken, rect, pos, &w.name, &word_font, weak, 3.0,
                 );
             }
         }
+    }
 
-        // Interaction.
+    /// Interaction: a click or drag chooses the point under the pointer (its power kept); the
+    /// hover text names the point under the pointer and the nearest word.
+    fn interact(&mut self, mut response: Response, rect: Rect) -> Response {
         if response.clicked() || response.dragged() {
             if let Some(pos) = response.interact_pointer_pos() {
                 let p = screen_to_point(rect, pos, self.point.power);
@@ -170,29 +143,72 @@ impl<'a> EmotionDisc<'a> {
                 ));
             }
         }
-
-        // The chosen point.
-        let pos = point_to_screen(rect, self.point);
-        let accent = Color32::from_rgb(230, 80, 60);
-        painter.circle_stroke(pos, 7.0, Stroke::new(2.0, accent));
-        painter.line_segment(
-            [pos - Vec2::X * 4.0, pos + Vec2::X * 4.0],
-            Stroke::new(1.5, accent),
-        );
-        painter.line_segment(
-            [pos - Vec2::Y * 4.0, pos + Vec2::Y * 4.0],
-            Stroke::new(1.5, accent),
-        );
-
-        let (a, e) = (self.point.activation, self.point.evaluation);
-        response.widget_info(|| {
-            let mut info = egui::WidgetInfo::labeled(egui::Role::Canvas, true, DISC_LABEL);
-            info.value = Some(a.hypot(e));
-            info.current_text_value = Some(format!("activation {a:.1}, evaluation {e:.1}"));
-            info
-        });
         response
     }
+}
+
+/// Background, rings and axes, with the axes' captions.
+fn draw_background(painter: &Painter, rect: Rect, visuals: &Visuals) {
+    let centre = rect.center();
+    let radius = disc_radius(rect);
+    let weak = visuals.weak_text_color();
+    let faint = visuals.widgets.noninteractive.bg_stroke.color;
+    painter.circle_filled(centre, radius, visuals.extreme_bg_color);
+    for ring in [0.25, 0.5, 0.75, 1.0] {
+        let width = if ring == 1.0 { 1.5 } else { 0.5 };
+        painter.circle_stroke(centre, radius * ring, Stroke::new(width, faint));
+    }
+    painter.line_segment(
+        [centre - Vec2::X * radius, centre + Vec2::X * radius],
+        Stroke::new(0.5, faint),
+    );
+    painter.line_segment(
+        [centre - Vec2::Y * radius, centre + Vec2::Y * radius],
+        Stroke::new(0.5, faint),
+    );
+    let caption = FontId::proportional(10.0);
+    painter.text(
+        centre - Vec2::Y * (radius + 2.0),
+        Align2::CENTER_BOTTOM,
+        "active",
+        caption.clone(),
+        weak,
+    );
+    painter.text(
+        centre + Vec2::Y * (radius + 2.0),
+        Align2::CENTER_TOP,
+        "passive",
+        caption.clone(),
+        weak,
+    );
+    painter.text(
+        centre - Vec2::X * (radius + 2.0),
+        Align2::RIGHT_CENTER,
+        "neg",
+        caption.clone(),
+        weak,
+    );
+    painter.text(
+        centre + Vec2::X * (radius + 2.0),
+        Align2::LEFT_CENTER,
+        "pos",
+        caption,
+        weak,
+    );
+}
+
+/// The chosen point: a ring with a cross.
+fn draw_chosen(painter: &Painter, pos: Pos2) {
+    let accent = Color32::from_rgb(230, 80, 60);
+    painter.circle_stroke(pos, 7.0, Stroke::new(2.0, accent));
+    painter.line_segment(
+        [pos - Vec2::X * 4.0, pos + Vec2::X * 4.0],
+        Stroke::new(1.5, accent),
+    );
+    painter.line_segment(
+        [pos - Vec2::Y * 4.0, pos + Vec2::Y * 4.0],
+        Stroke::new(1.5, accent),
+    );
 }
 
 /// Radius of the disc inside a widget rectangle, in points.

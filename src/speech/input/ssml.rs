@@ -122,115 +122,18 @@ impl Walker<'_> {
             return self.children(e, ctx);
         }
         match e.name.as_str() {
-            "p" | "paragraph" => {
-                check_lang(e, &mut self.out);
-                self.children(e, ctx)?;
-                self.out.push(Piece::ParagraphEnd, ctx);
-            }
-            "s" | "sentence" => {
-                check_lang(e, &mut self.out);
-                self.children(e, ctx)?;
-                self.out.push(Piece::SentenceEnd, ctx);
-            }
+            "p" | "paragraph" => self.block(e, ctx, Piece::ParagraphEnd)?,
+            "s" | "sentence" => self.block(e, ctx, Piece::SentenceEnd)?,
             "prosody" => {
                 let attrs = prosody_attrs(e, &mut self.out.warnings)?.quantized();
                 let inner = Arc::new(ctx.with_prosody(attrs));
                 self.children(e, &inner)?;
             }
-            "break" => {
-                let time_ms = match e.attr("time") {
-                    Some(t) => Some(parse_time(t).map_err(|m| err(e, m.to_string()))?),
-                    None => None,
-                };
-                let breakindex = match e.attr("strength") {
-                    Some("none") => 0,
-                    Some("x-weak") => 1,
-                    Some("weak") => 2,
-                    Some("medium") => 3,
-                    Some("strong") => 4,
-                    Some("x-strong") => 5,
-                    Some(other) => {
-                        return Err(err(e, format!("break strength `{other}` is not one of none, x-weak, weak, medium, strong, x-strong")))
-                    }
-                    None => {
-                        if time_ms.is_some() {
-                            4
-                        } else {
-                            3
-                        }
-                    }
-                };
-                self.out.push(
-                    Piece::Break {
-                        breakindex,
-                        time_ms,
-                    },
-                    ctx,
-                );
-            }
-            "emphasis" => {
-                let level = e.attr("level").unwrap_or("moderate");
-                let (emph, delta) = match level {
-                    "strong" => (Some(true), Some(30.0)),
-                    "moderate" => (Some(true), Some(15.0)),
-                    "none" => (Some(false), None),
-                    "reduced" => (Some(false), Some(-20.0)),
-                    other => {
-                        return Err(err(e, format!("emphasis level `{other}` is not one of strong, moderate, none, reduced")))
-                    }
-                };
-                let mut inner = match delta {
-                    Some(d) => ctx.with_prosody(ProsodyAttrs {
-                        accent_prominence: Some(d),
-                        ..ProsodyAttrs::default()
-                    }),
-                    None => (**ctx).clone(),
-                };
-                inner.emphasis = emph;
-                self.children(e, &Arc::new(inner))?;
-            }
-            "say-as" => {
-                let interpret_as = e
-                    .attr("interpret-as")
-                    .ok_or_else(|| err(e, "<say-as> needs an interpret-as attribute".into()))?
-                    .to_string();
-                self.out.push(
-                    Piece::SayAs {
-                        text: e.text(),
-                        interpret_as,
-                        format: e.attr("format").map(str::to_string),
-                        offset: e.offset,
-                    },
-                    ctx,
-                );
-            }
-            "sub" => {
-                let alias = e
-                    .attr("alias")
-                    .ok_or_else(|| err(e, "<sub> needs an alias attribute".into()))?;
-                self.out.push(
-                    Piece::Text {
-                        text: format!(" {alias} "),
-                        offset: e.offset,
-                    },
-                    ctx,
-                );
-            }
-            "phoneme" => {
-                let ph = e
-                    .attr("ph")
-                    .ok_or_else(|| err(e, "<phoneme> needs a ph attribute".into()))?
-                    .to_string();
-                self.out.push(
-                    Piece::Phoneme {
-                        text: e.text(),
-                        alphabet: e.attr("alphabet").unwrap_or("ipa").to_string(),
-                        ph,
-                        offset: e.offset,
-                    },
-                    ctx,
-                );
-            }
+            "break" => self.break_element(e, ctx)?,
+            "emphasis" => self.emphasis(e, ctx)?,
+            "say-as" => self.say_as(e, ctx)?,
+            "sub" => self.sub(e, ctx)?,
+            "phoneme" => self.phoneme(e, ctx)?,
             "voice" | "lang" | "token" | "w" | "speak" => {
                 check_lang(e, &mut self.out);
                 self.children(e, ctx)?;
@@ -243,18 +146,7 @@ impl Walker<'_> {
                 ));
                 self.children(e, ctx)?;
             }
-            "lookup" => {
-                // SSML 1.1: the text inside is spoken with the lexicon `ref` names; no
-                // external lexicon is loaded, so it is read with the built-in one.
-                if !e.text().trim().is_empty() {
-                    self.out.warnings.push(format!(
-                        "<lookup ref=\"{}\"> at {}: external lexicons are not loaded; its text is read with the built-in pronunciations",
-                        crate::limits::quote(e.attr("ref").unwrap_or("")),
-                        e.position
-                    ));
-                }
-                self.children(e, ctx)?;
-            }
+            "lookup" => self.lookup(e, ctx)?,
             "mark" | "metadata" | "meta" | "lexicon" | "desc" => {}
             other => {
                 self.out.warnings.push(format!(
@@ -265,6 +157,140 @@ impl Walker<'_> {
             }
         }
         Ok(())
+    }
+
+    /// `p` or `s`: the content, then the end of the paragraph or sentence.
+    fn block(&mut self, e: &Element, ctx: &Arc<Context>, end: Piece) -> Result<(), SpeechError> {
+        check_lang(e, &mut self.out);
+        self.children(e, ctx)?;
+        self.out.push(end, ctx);
+        Ok(())
+    }
+
+    /// `break`: a pause of a strength (break index) and perhaps a time.
+    fn break_element(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        let time_ms = match e.attr("time") {
+            Some(t) => Some(parse_time(t).map_err(|m| err(e, m.to_string()))?),
+            None => None,
+        };
+        let breakindex = match e.attr("strength") {
+            Some("none") => 0,
+            Some("x-weak") => 1,
+            Some("weak") => 2,
+            Some("medium") => 3,
+            Some("strong") => 4,
+            Some("x-strong") => 5,
+            Some(other) => {
+                return Err(err(e, format!("break strength `{other}` is not one of none, x-weak, weak, medium, strong, x-strong")))
+            }
+            None => {
+                if time_ms.is_some() {
+                    4
+                } else {
+                    3
+                }
+            }
+        };
+        self.out.push(
+            Piece::Break {
+                breakindex,
+                time_ms,
+            },
+            ctx,
+        );
+        Ok(())
+    }
+
+    /// `emphasis`: the content with an accent prominence and the emphasis flag.
+    fn emphasis(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        let level = e.attr("level").unwrap_or("moderate");
+        let (emph, delta) = match level {
+            "strong" => (Some(true), Some(30.0)),
+            "moderate" => (Some(true), Some(15.0)),
+            "none" => (Some(false), None),
+            "reduced" => (Some(false), Some(-20.0)),
+            other => {
+                return Err(err(
+                    e,
+                    format!(
+                        "emphasis level `{other}` is not one of strong, moderate, none, reduced"
+                    ),
+                ))
+            }
+        };
+        let mut inner = match delta {
+            Some(d) => ctx.with_prosody(ProsodyAttrs {
+                accent_prominence: Some(d),
+                ..ProsodyAttrs::default()
+            }),
+            None => (**ctx).clone(),
+        };
+        inner.emphasis = emph;
+        self.children(e, &Arc::new(inner))
+    }
+
+    /// `say-as`: the text with how it is to be read.
+    fn say_as(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        let interpret_as = e
+            .attr("interpret-as")
+            .ok_or_else(|| err(e, "<say-as> needs an interpret-as attribute".into()))?
+            .to_string();
+        self.out.push(
+            Piece::SayAs {
+                text: e.text(),
+                interpret_as,
+                format: e.attr("format").map(str::to_string),
+                offset: e.offset,
+            },
+            ctx,
+        );
+        Ok(())
+    }
+
+    /// `sub`: its alias is spoken instead of its text.
+    fn sub(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        let alias = e
+            .attr("alias")
+            .ok_or_else(|| err(e, "<sub> needs an alias attribute".into()))?;
+        self.out.push(
+            Piece::Text {
+                text: format!(" {alias} "),
+                offset: e.offset,
+            },
+            ctx,
+        );
+        Ok(())
+    }
+
+    /// `phoneme`: the text with its pronunciation.
+    fn phoneme(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        let ph = e
+            .attr("ph")
+            .ok_or_else(|| err(e, "<phoneme> needs a ph attribute".into()))?
+            .to_string();
+        self.out.push(
+            Piece::Phoneme {
+                text: e.text(),
+                alphabet: e.attr("alphabet").unwrap_or("ipa").to_string(),
+                ph,
+                offset: e.offset,
+            },
+            ctx,
+        );
+        Ok(())
+    }
+
+    /// `lookup`: SSML 1.1: the text inside is spoken with the lexicon `ref` names; no
+    /// external lexicon is loaded, so it is read with the built-in one.
+    fn lookup(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
+        if !e.text().trim().is_empty() {
+            self.out.warnings.push(format!(
+                "<lookup ref=\"{}\"> at {}: external lexicons are not loaded; its text is read with the built-in pronunciations",
+                crate::limits::quote(e.attr("ref").unwrap_or("")),
+                e.position
+            ));
+        }
+        self.children(e, ctx)
     }
 
     fn emotion(&mut self, e: &Element, ctx: &Arc<Context>) -> Result<(), SpeechError> {
@@ -349,120 +375,10 @@ fn prosody_attrs(e: &Element, warnings: &mut Vec<String>) -> Result<ProsodyAttrs
     for (name, value) in &e.attrs {
         let v = value.trim();
         match name.as_str() {
-            "pitch" => {
-                a.pitch = match v {
-                    "x-low" => Some(PitchValue::Percent(-40.0)),
-                    "low" => Some(PitchValue::Percent(-20.0)),
-                    "medium" => Some(PitchValue::Percent(0.0)),
-                    "high" => Some(PitchValue::Percent(20.0)),
-                    "x-high" => Some(PitchValue::Percent(40.0)),
-                    "default" => None,
-                    _ => {
-                        Some(if let Some(n) = v.strip_suffix('%') {
-                            PitchValue::Percent(number(n, "pitch").map_err(bad)?)
-                        } else if let Some(n) = v.strip_suffix("st") {
-                            PitchValue::Semitones(number(n, "pitch").map_err(bad)?)
-                        } else if let Some(n) = v.strip_suffix("Hz") {
-                            if n.starts_with(['+', '-']) {
-                                PitchValue::HzDelta(number(n, "pitch").map_err(bad)?)
-                            } else {
-                                let hz = number(n, "pitch").map_err(bad)?;
-                                if hz <= 0.0 {
-                                    return Err(bad(format!("pitch `{v}` must be positive")));
-                                }
-                                PitchValue::Hz(hz)
-                            }
-                        } else {
-                            return Err(bad(format!("pitch `{v}` is not x-low … x-high, a percentage, semitones (st) or Hz")));
-                        })
-                    }
-                }
-            }
-            "range" => {
-                a.range = match v {
-                    "x-low" => Some(RangeValue::Percent(-60.0)),
-                    "low" => Some(RangeValue::Percent(-30.0)),
-                    "medium" => Some(RangeValue::Percent(0.0)),
-                    "high" => Some(RangeValue::Percent(30.0)),
-                    "x-high" => Some(RangeValue::Percent(60.0)),
-                    "default" => None,
-                    _ => {
-                        Some(if let Some(n) = v.strip_suffix('%') {
-                            RangeValue::Percent(number(n, "range").map_err(bad)?)
-                        } else if let Some(n) = v.strip_suffix("st") {
-                            if n.starts_with(['+', '-']) {
-                                RangeValue::SemitonesDelta(number(n, "range").map_err(bad)?)
-                            } else {
-                                RangeValue::Semitones(number(n, "range").map_err(bad)?)
-                            }
-                        } else if let Some(n) = v.strip_suffix("Hz") {
-                            if n.starts_with(['+', '-']) {
-                                RangeValue::HzDelta(number(n, "range").map_err(bad)?)
-                            } else {
-                                RangeValue::Hz(number(n, "range").map_err(bad)?)
-                            }
-                        } else {
-                            return Err(bad(format!("range `{v}` is not x-low … x-high, a percentage, semitones (st) or Hz")));
-                        })
-                    }
-                }
-            }
-            "rate" => {
-                a.rate = match v {
-                    "x-slow" => Some(-50.0),
-                    "slow" => Some(-25.0),
-                    "medium" => Some(0.0),
-                    "fast" => Some(25.0),
-                    "x-fast" => Some(50.0),
-                    "default" => None,
-                    _ => {
-                        let (n, pct) = match v.strip_suffix('%') {
-                            Some(n) => (n, true),
-                            None => (v, false),
-                        };
-                        let x = number(n, "rate").map_err(bad)?;
-                        Some(if n.starts_with(['+', '-']) {
-                            if pct {
-                                x
-                            } else {
-                                return Err(bad(format!("rate `{v}`: a signed rate needs `%`")));
-                            }
-                        } else {
-                            // SSML 1.1: a non-negative percentage or number is a multiple
-                            // of the normal rate.
-                            let factor = if pct { x / 100.0 } else { x };
-                            if factor <= 0.0 {
-                                return Err(bad(format!("rate `{v}` must be positive")));
-                            }
-                            (factor.clamp(0.1, 10.0) - 1.0) * 100.0
-                        })
-                    }
-                }
-            }
-            "volume" => {
-                a.volume = match v {
-                    "silent" => Some(VolumeValue::Absolute(0.0)),
-                    "x-soft" => Some(VolumeValue::Absolute(10.0)),
-                    "soft" => Some(VolumeValue::Absolute(25.0)),
-                    "medium" => Some(VolumeValue::Absolute(50.0)),
-                    "loud" => Some(VolumeValue::Absolute(75.0)),
-                    "x-loud" => Some(VolumeValue::Absolute(100.0)),
-                    "default" => None,
-                    _ => Some(if let Some(n) = v.strip_suffix("dB") {
-                        let db = number(n, "volume").map_err(bad)?;
-                        VolumeValue::Delta(50.0 * (10f64.powf(db / 20.0) - 1.0))
-                    } else if let Some(n) = v.strip_suffix('%') {
-                        VolumeValue::Delta(number(n, "volume").map_err(bad)?)
-                    } else {
-                        let x = number(v, "volume").map_err(bad)?;
-                        if v.starts_with(['+', '-']) {
-                            VolumeValue::Delta(x)
-                        } else {
-                            VolumeValue::Absolute(x.clamp(0.0, 100.0))
-                        }
-                    }),
-                }
-            }
+            "pitch" => a.pitch = pitch_value(v).map_err(bad)?,
+            "range" => a.range = range_value(v).map_err(bad)?,
+            "rate" => a.rate = rate_value(v).map_err(bad)?,
+            "volume" => a.volume = volume_value(v).map_err(bad)?,
             "duration" | "contour" => warnings.push(format!(
                 "prosody {name}=\"{v}\" at {} is not supported and is ignored",
                 e.position
@@ -477,6 +393,132 @@ fn prosody_attrs(e: &Element, warnings: &mut Vec<String>) -> Result<ProsodyAttrs
     // Checked after the unit arithmetic (decibels, rates), so nothing infinite goes on.
     a.check().map_err(|m| err(e, format!("<prosody>: {m}")))?;
     Ok(a)
+}
+
+/// A `prosody` element's `pitch`: a keyword, a percentage, semitones or Hz (absolute or
+/// signed); `default` is none.
+fn pitch_value(v: &str) -> Result<Option<PitchValue>, String> {
+    Ok(match v {
+        "x-low" => Some(PitchValue::Percent(-40.0)),
+        "low" => Some(PitchValue::Percent(-20.0)),
+        "medium" => Some(PitchValue::Percent(0.0)),
+        "high" => Some(PitchValue::Percent(20.0)),
+        "x-high" => Some(PitchValue::Percent(40.0)),
+        "default" => None,
+        _ => Some(if let Some(n) = v.strip_suffix('%') {
+            PitchValue::Percent(number(n, "pitch")?)
+        } else if let Some(n) = v.strip_suffix("st") {
+            PitchValue::Semitones(number(n, "pitch")?)
+        } else if let Some(n) = v.strip_suffix("Hz") {
+            if n.starts_with(['+', '-']) {
+                PitchValue::HzDelta(number(n, "pitch")?)
+            } else {
+                let hz = number(n, "pitch")?;
+                if hz <= 0.0 {
+                    return Err(format!("pitch `{v}` must be positive"));
+                }
+                PitchValue::Hz(hz)
+            }
+        } else {
+            return Err(format!(
+                "pitch `{v}` is not x-low … x-high, a percentage, semitones (st) or Hz"
+            ));
+        }),
+    })
+}
+
+/// A `prosody` element's `range`: a keyword, a percentage, semitones or Hz (absolute or
+/// signed); `default` is none.
+fn range_value(v: &str) -> Result<Option<RangeValue>, String> {
+    Ok(match v {
+        "x-low" => Some(RangeValue::Percent(-60.0)),
+        "low" => Some(RangeValue::Percent(-30.0)),
+        "medium" => Some(RangeValue::Percent(0.0)),
+        "high" => Some(RangeValue::Percent(30.0)),
+        "x-high" => Some(RangeValue::Percent(60.0)),
+        "default" => None,
+        _ => Some(if let Some(n) = v.strip_suffix('%') {
+            RangeValue::Percent(number(n, "range")?)
+        } else if let Some(n) = v.strip_suffix("st") {
+            if n.starts_with(['+', '-']) {
+                RangeValue::SemitonesDelta(number(n, "range")?)
+            } else {
+                RangeValue::Semitones(number(n, "range")?)
+            }
+        } else if let Some(n) = v.strip_suffix("Hz") {
+            if n.starts_with(['+', '-']) {
+                RangeValue::HzDelta(number(n, "range")?)
+            } else {
+                RangeValue::Hz(number(n, "range")?)
+            }
+        } else {
+            return Err(format!(
+                "range `{v}` is not x-low … x-high, a percentage, semitones (st) or Hz"
+            ));
+        }),
+    })
+}
+
+/// A `prosody` element's `rate` as a percent change: a keyword, a signed percentage, or an
+/// unsigned percentage or number that multiplies the normal rate; `default` is none.
+fn rate_value(v: &str) -> Result<Option<f64>, String> {
+    Ok(match v {
+        "x-slow" => Some(-50.0),
+        "slow" => Some(-25.0),
+        "medium" => Some(0.0),
+        "fast" => Some(25.0),
+        "x-fast" => Some(50.0),
+        "default" => None,
+        _ => {
+            let (n, pct) = match v.strip_suffix('%') {
+                Some(n) => (n, true),
+                None => (v, false),
+            };
+            let x = number(n, "rate")?;
+            Some(if n.starts_with(['+', '-']) {
+                if pct {
+                    x
+                } else {
+                    return Err(format!("rate `{v}`: a signed rate needs `%`"));
+                }
+            } else {
+                // SSML 1.1: a non-negative percentage or number is a multiple
+                // of the normal rate.
+                let factor = if pct { x / 100.0 } else { x };
+                if factor <= 0.0 {
+                    return Err(format!("rate `{v}` must be positive"));
+                }
+                (factor.clamp(0.1, 10.0) - 1.0) * 100.0
+            })
+        }
+    })
+}
+
+/// A `prosody` element's `volume`: a keyword on MARY's 0-100 scale, decibels around 50, a
+/// signed change or an absolute number; `default` is none.
+fn volume_value(v: &str) -> Result<Option<VolumeValue>, String> {
+    Ok(match v {
+        "silent" => Some(VolumeValue::Absolute(0.0)),
+        "x-soft" => Some(VolumeValue::Absolute(10.0)),
+        "soft" => Some(VolumeValue::Absolute(25.0)),
+        "medium" => Some(VolumeValue::Absolute(50.0)),
+        "loud" => Some(VolumeValue::Absolute(75.0)),
+        "x-loud" => Some(VolumeValue::Absolute(100.0)),
+        "default" => None,
+        _ => Some(if let Some(n) = v.strip_suffix("dB") {
+            let db = number(n, "volume")?;
+            VolumeValue::Delta(50.0 * (10f64.powf(db / 20.0) - 1.0))
+        } else if let Some(n) = v.strip_suffix('%') {
+            VolumeValue::Delta(number(n, "volume")?)
+        } else {
+            let x = number(v, "volume")?;
+            if v.starts_with(['+', '-']) {
+                VolumeValue::Delta(x)
+            } else {
+                VolumeValue::Absolute(x.clamp(0.0, 100.0))
+            }
+        }),
+    })
 }
 
 #[cfg(test)]
