@@ -22,11 +22,17 @@ fn the_basics_surround_the_centre_so_every_direction_is_covered() {
         m.blender.sphere().warnings
     );
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
-    // Eight basics on a closed triangulated sphere: 2n - 4 triangles.
-    assert_eq!(
-        m.blender.sphere().faces().len(),
-        2 * m.blender.basics().len() - 4
-    );
+    // Anger and hate (2.9° apart) share one vertex; every direction is well within 90° of a
+    // basic.
+    let merged = m.blender.sphere().merged();
+    assert_eq!(merged.len(), 1, "{merged:?}");
+    let names: Vec<&str> = merged[0]
+        .iter()
+        .map(|&i| m.blender.basics()[i].name.as_str())
+        .collect();
+    assert_eq!(names, ["anger", "disgust"]);
+    let cover = m.blender.sphere().cover_deg();
+    assert!(cover < 75.0, "a direction is {cover:.0}° from every basic");
     // The six axis directions each get positive weights summing to one.
     for d in [
         DVec3::X,
@@ -95,30 +101,29 @@ fn power_tells_anger_from_fear_like_faces() {
 }
 
 #[test]
-fn between_two_basics_the_weights_follow_the_great_circle() {
-    // On the arc between two basics that share a triangle edge only those two are involved,
-    // with the gnomonic weights sin θ / (sin θ + sin(Θ - θ)) rather than the 2-D rule's θ / Θ.
+fn between_two_basics_the_weights_pass_smoothly_from_one_to_the_other() {
+    // On the great circle from sadness to fear (25° apart) sadness's weight falls and fear's
+    // rises, step by step, without a jump.
     let m = model();
     let basics = m.blender.basics();
-    let face = m.blender.sphere().faces()[0];
-    let (i, j) = (face[0], face[1]);
+    let index = |name: &str| basics.iter().position(|b| b.name == name).expect(name);
+    let (i, j) = (index("sadness"), index("fear"));
     let (u1, u2) = (dir(&basics[i].point), dir(&basics[j].point));
     let arc = u1.angle_between(u2);
-    for t in [0.2, 0.5, 0.8] {
-        let theta = t * arc;
-        // Rotate u1 toward u2 by theta.
-        let axis = u1.cross(u2).normalize();
-        let u = glam::DQuat::from_axis_angle(axis, theta) * u1;
+    let axis = u1.cross(u2).normalize();
+    let weight = |w: &[(usize, f64)], k: usize| {
+        w.iter().find(|(x, _)| *x == k).map(|(_, w)| *w).unwrap_or(0.0)
+    };
+    let mut last = (1.0, 0.0);
+    for step in 0..=50 {
+        let u = glam::DQuat::from_axis_angle(axis, arc * step as f64 / 50.0) * u1;
         let w = m.blender.sphere().weights(u);
-        assert_eq!(w.len(), 2, "{w:?}");
-        let expected = theta.sin() / (theta.sin() + (arc - theta).sin());
-        let w2 = w
-            .iter()
-            .find(|(k, _)| *k == j)
-            .map(|(_, w)| *w)
-            .expect("second basic");
-        assert!((w2 - expected).abs() < 1e-9, "t={t}: {w2} vs {expected}");
+        let (a, b) = (weight(&w, i), weight(&w, j));
+        assert!(a <= last.0 + 1e-9 && b >= last.1 - 1e-9, "step {step}: {w:?}");
+        assert!((a - last.0).abs() < 0.1 && (b - last.1).abs() < 0.1, "step {step}: {w:?}");
+        last = (a, b);
     }
+    assert!(last.1 > 0.999, "fear at its own direction: {last:?}");
 }
 
 #[test]
@@ -142,7 +147,7 @@ fn the_sphere_rule_is_reported_on_the_command_line() {
     assert_eq!(v["rule"], "sphere");
     assert_eq!(v["power"], -80.0);
     let basics = v["basics"].as_array().expect("basics");
-    assert!(!basics.is_empty() && basics.len() <= 3);
+    assert!(!basics.is_empty());
     let sum: f64 = basics
         .iter()
         .map(|b| b["weight"].as_f64().expect("w"))
@@ -164,8 +169,74 @@ proptest! {
         let y = EmotionPoint::new(a + d * da, e + d * de, p + d * dp);
         let bx = m.blend(&x, BlendRule::Sphere);
         let by = m.blend(&y, BlendRule::Sphere);
-        // A step of at most 0.017 units never moves a control by more than 0.01.
-        prop_assert!(bx.controls.max_abs_diff(&by.controls) < 0.01, "{} vs {}", x, y);
-        prop_assert!(bx.basics.len() <= 3);
+        // A step of at most 0.017 units never moves a control by more than 0.05. (Near power 0
+        // the rule is the continuous one, whose steepest arc, anger to disgust 1.3° apart on
+        // the disc, changes about 3 per degree: 0.017 units there are up to 0.02°.)
+        prop_assert!(bx.controls.max_abs_diff(&by.controls) < 0.05, "{} vs {}", x, y);
+        prop_assert!(!bx.basics.is_empty() || bx.controls == talking_head::controls::FaceControls::neutral());
     }
+}
+
+/// The face the window shows for a point: the panel's rule (the continuous rule, which gives
+/// way to the sphere rule as soon as power is not 0), blended.
+fn window_face(m: &EmotionModel, p: EmotionPoint) -> talking_head::controls::FaceControls {
+    let panel = talking_head::ui::EmotionPanel {
+        point: p,
+        ..Default::default()
+    };
+    m.blend(&p, panel.effective_rule()).controls
+}
+
+#[test]
+fn no_jump_when_power_leaves_zero() {
+    // The two cases that jumped: at a=30, e=-90 platysma went from 0 to 1 and at a=10, e=-40 a
+    // muscle moved by 0.62 when power went from 0 to 1.
+    let m = model();
+    for (a, e) in [(30.0, -90.0), (10.0, -40.0)] {
+        let at0 = window_face(&m, EmotionPoint::new(a, e, 0.0));
+        for p in [1.0, -1.0] {
+            let at1 = window_face(&m, EmotionPoint::new(a, e, p));
+            let d = at0.max_abs_diff(&at1);
+            assert!(d <= 0.05, "a={a}, e={e}: power 0 -> {p} moves a control by {d}");
+        }
+    }
+    // At power 0 the sphere rule is the continuous rule, exactly.
+    for a in (-100..=100).step_by(20) {
+        for e in (-100..=100).step_by(20) {
+            let p = EmotionPoint::new(a as f64, e as f64, 0.0);
+            assert_eq!(
+                m.blend(&p, BlendRule::Sphere).controls,
+                m.blend(&p, BlendRule::Continuous).controls,
+                "{p}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_power_step_of_one_moves_no_control_by_more_than_five_hundredths() {
+    // Every point of a grid over the space the user can drag (activation and evaluation in
+    // steps of 10, every power from -100 to 100): the window's face at p and at p + 1.
+    let m = model();
+    let mut worst = (0.0f32, String::new());
+    for a in (-100..=100).step_by(10) {
+        for e in (-100..=100).step_by(10) {
+            let mut previous = window_face(&m, EmotionPoint::new(a as f64, e as f64, -100.0));
+            for p in -99..=100 {
+                let point = EmotionPoint::new(a as f64, e as f64, p as f64);
+                let face = window_face(&m, point);
+                let d = previous.max_abs_diff(&face);
+                if d > worst.0 {
+                    worst = (d, format!("{point}"));
+                }
+                previous = face;
+            }
+        }
+    }
+    assert!(
+        worst.0 <= 0.05,
+        "a power step of 1 moves a control by {} (ending at {})",
+        worst.0,
+        worst.1
+    );
 }

@@ -25,7 +25,9 @@
 //!
 //! - [`BlendRule::Sphere`] is the paper's proposed extension to three dimensions (section 6):
 //!   interpolation on the sphere of the basics' activation-evaluation-power directions between
-//!   up to three basics, scaled to the point's three-dimensional radius (see [`super::sphere`]).
+//!   up to three basics, scaled to the point's three-dimensional radius (see [`super::sphere`]),
+//!   mixed with the continuous rule by |power| / 100 so that at power 0 it is the continuous
+//!   rule: the face never jumps when power leaves 0.
 //!
 //! A zone's half-width is the configured tolerance, but never more than a quarter of the gap to
 //! either neighbour, so zones never touch (anger at 313.7° and disgust at 315° are 1.3° apart).
@@ -60,7 +62,8 @@ pub enum BlendRule {
     /// continuous everywhere. The default.
     #[default]
     Continuous,
-    /// Interpolation on the sphere of activation-evaluation-power directions (section 6).
+    /// Interpolation on the sphere of activation-evaluation-power directions (section 6),
+    /// reducing to the continuous rule at power 0.
     Sphere,
 }
 
@@ -260,13 +263,20 @@ impl Blender {
             basics: Vec::new(),
             controls: FaceControls::neutral(),
         };
-        if polar.r <= 1e-9 || self.basics.is_empty() {
+        if self.basics.is_empty() {
+            return neutral;
+        }
+        // The sphere rule measures its radius in three dimensions: a point straight along the
+        // power axis is not the centre.
+        if rule == BlendRule::Sphere {
+            return self.blend_sphere(neutral);
+        }
+        if polar.r <= 1e-9 {
             return neutral;
         }
         let ring = match rule {
             BlendRule::Paper => &self.paper,
-            BlendRule::Continuous => &self.full,
-            BlendRule::Sphere => return self.blend_sphere(neutral),
+            BlendRule::Continuous | BlendRule::Sphere => &self.full,
         };
         let n = ring.members.len();
         let basic = |k: usize| &self.basics[ring.members[k]];
@@ -342,28 +352,74 @@ impl Blender {
         }
     }
 
-    /// The sphere rule (see [`super::sphere`]).
+    /// The sphere rule (see [`super::sphere`]): on the plane of power 0 it is the continuous
+    /// rule, at power ±100 pure interpolation on the sphere, and in between a mixture of the
+    /// two weighted by |power| / 100, so that the face is a continuous function of activation,
+    /// evaluation and power together (the window switches to this rule as soon as power leaves
+    /// 0). Both parts are sums of scaled basics, so the mixture is one as well; antagonistic
+    /// muscles are resolved on it by the angle-weighted equation 14.
     fn blend_sphere(&self, neutral: Blend) -> Blend {
         let p = neutral.point;
+        let t = (p.power.abs() / AXIS_MAX).clamp(0.0, 1.0);
+        // (basic index, weight, scale) of the disc's part and of the sphere's.
+        let mut flat_parts: Vec<(usize, f64, f64)> = Vec::new();
+        let mut sphere_parts: Vec<(usize, f64, f64)> = Vec::new();
+        if t < 1.0 && (p.activation != 0.0 || p.evaluation != 0.0) {
+            let flat = self.blend(
+                &EmotionPoint::new(p.activation, p.evaluation, 0.0),
+                BlendRule::Continuous,
+            );
+            for b in &flat.basics {
+                if let Some(i) = self.basics.iter().position(|x| x.name == b.name) {
+                    flat_parts.push((i, (1.0 - t) * b.weight, b.scale));
+                }
+            }
+        }
         let v = glam::DVec3::new(p.activation, p.evaluation, p.power);
-        let mut radius = v.length();
-        if radius <= 1e-9 {
+        // The space is the ball of radius 100 in this rule.
+        let radius = v.length().min(AXIS_MAX);
+        if t > 0.0 && radius > 1e-9 {
+            let radii = self.sphere.radii();
+            for (i, w) in self.sphere.weights(v) {
+                sphere_parts.push((i, t * w, radius / radii[i].max(1e-9)));
+            }
+        }
+        if flat_parts.is_empty() && sphere_parts.is_empty() {
             return neutral;
         }
-        // The space is the ball of radius 100 in this rule.
-        radius = radius.min(AXIS_MAX);
-        let weights = self.sphere.weights(v);
-        let radii = self.sphere.radii();
-        let parts: Vec<(&BasicExpression, f64, f64)> = weights
-            .iter()
-            .map(|&(i, w)| (&self.basics[i], w, radius / radii[i].max(1e-9)))
-            .collect();
+        // On the sphere a basic scaled past its own intensity saturates at each control's
+        // range before it is mixed (so that far out, where the scales reach 2, antagonists
+        // pushing against each other do not swing with every step of power); the disc's part is
+        // the continuous rule as it is.
         let value = |m: Control| -> f64 {
-            parts
+            let flat: f64 = flat_parts
                 .iter()
-                .map(|(b, w, s)| w * s * f64::from(b.controls.get(m)))
-                .sum()
+                .map(|&(i, w, s)| w * s * f64::from(self.basics[i].controls.get(m)))
+                .sum();
+            let sphere: f64 = sphere_parts
+                .iter()
+                .map(|&(i, w, s)| {
+                    let scaled = s * f64::from(self.basics[i].controls.get(m));
+                    w * f64::from(m.clamp(scaled as f32))
+                })
+                .sum();
+            flat + sphere
         };
+        // The generating basics: weights added, scales their mean by weight.
+        let mut parts: Vec<(usize, f64, f64)> = Vec::new();
+        for &(i, w, s) in flat_parts.iter().chain(&sphere_parts) {
+            if w <= 0.0 {
+                continue;
+            }
+            match parts.iter_mut().find(|(j, _, _)| *j == i) {
+                Some((_, w0, s0)) => {
+                    let ws = *w0 * *s0 + w * s;
+                    *w0 += w;
+                    *s0 = ws / *w0;
+                }
+                None => parts.push((i, w, s)),
+            }
+        }
         let mut controls = FaceControls::neutral();
         for &m in Control::ALL {
             controls.set(m, value(m) as f32);
@@ -371,19 +427,19 @@ impl Blender {
         for (m, v) in self.antagonists.resolve(value) {
             controls.set(m, v as f32);
         }
-        let (method, basics) = if parts.len() == 1 {
-            (BlendMethod::Scaled, parts.as_slice())
-        } else {
-            (BlendMethod::Spherical, parts.as_slice())
+        let method = match parts.len() {
+            1 => BlendMethod::Scaled,
+            _ if t == 0.0 => BlendMethod::Interpolated,
+            _ => BlendMethod::Spherical,
         };
         Blend {
             method,
-            basics: basics
+            basics: parts
                 .iter()
-                .map(|(b, w, s)| BasicWeight {
-                    name: b.name.clone(),
-                    weight: *w,
-                    scale: *s,
+                .map(|&(i, w, s)| BasicWeight {
+                    name: self.basics[i].name.clone(),
+                    weight: w,
+                    scale: s,
                 })
                 .collect(),
             controls,

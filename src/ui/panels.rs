@@ -37,7 +37,8 @@ impl Default for EmotionPanel {
 impl EmotionPanel {
     /// The rule the face should be blended with: the chosen one, except that the default
     /// continuous rule gives way to the sphere rule when power is not neutral (the
-    /// two-dimensional rules cannot show power).
+    /// two-dimensional rules cannot show power). The sphere rule is the continuous rule at
+    /// power 0, so the face does not jump when power leaves 0.
     pub fn effective_rule(&self) -> BlendRule {
         if self.rule == BlendRule::Continuous && self.point.power != 0.0 {
             BlendRule::Sphere
