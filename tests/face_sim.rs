@@ -175,8 +175,12 @@ fn left_and_right_contractions_mirror_each_other() {
     ] {
         let l = settle(&FaceControls::neutral().with(muscle, 1.0), 0.75);
         let r = settle(&FaceControls::neutral().with(muscle.mirror(), 1.0), 0.75);
-        for name in h.landmarks.keys() {
-            if !h.landmark_nodes.contains_key(&mirror_name(name)) {
+        for (name, landmark) in &h.landmarks {
+            // Landmarks on the skin only: a point inside the head (the tongue's tip) has some
+            // skin node nearest it, not necessarily one on the midline.
+            if landmark.mesh.as_deref() != Some("skin")
+                || !h.landmark_nodes.contains_key(&mirror_name(name))
+            {
                 continue;
             }
             let dl = moved(&l, name);

@@ -83,6 +83,17 @@ pub struct RegionParams {
     pub lower_lip_reach: f32,
     /// How far beyond the mouth corners (sideways) the lips reach.
     pub lip_beyond_corner_mm: f32,
+    /// How far the lips reach into the mouth from where they meet, along the surface, mm, near
+    /// the mouth corners: the lips' inner (wet) side at the corners, which moves with the lips
+    /// (a smile carries the corners up and back) rather than lying on the bone like the rest of
+    /// the mouth's inside. 0 leaves all of the inside to the mouth.
+    #[serde(default)]
+    pub inner_lip_mm: f32,
+    /// How far from a mouth corner (straight-line, mm) the lips' inner side belongs to the lips;
+    /// toward the middle it stays with the mouth's inside, whose firm hold on the jaw and skull
+    /// brings the lips together as the jaw closes.
+    #[serde(default)]
+    pub inner_lip_corner_mm: f32,
     /// Seed landmarks of each region grown by distance along the surface.
     pub seeds: BTreeMap<String, Vec<String>>,
 }

@@ -358,6 +358,24 @@ impl Regions {
                 labels[v] = Some(Region::LowerLip);
             }
         }
+        // The lips' inner side at the corners: the part of the mouth's inside nearest where
+        // the lips meet, near a corner.
+        let inner = params.inner_lip_mm * 1e-3 * scale;
+        let near_corner = params.inner_lip_corner_mm * 1e-3 * scale;
+        let (cl, cr) = (p[corner_l as usize], p[corner_r as usize]);
+        for v in 0..n {
+            if labels[v] != Some(Region::MouthInterior)
+                || d_up[v].min(d_lo[v]) >= inner
+                || p[v].distance(cl).min(p[v].distance(cr)) >= near_corner
+            {
+                continue;
+            }
+            labels[v] = Some(if d_up[v] <= d_lo[v] {
+                Region::UpperLip
+            } else {
+                Region::LowerLip
+            });
+        }
         for &v in &upper_row {
             labels[v as usize] = Some(Region::UpperLip);
         }

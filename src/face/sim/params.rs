@@ -127,6 +127,13 @@ pub struct Lids {
     pub palpebral_upper: f32,
     /// ... and raises the lower one by this share.
     pub palpebral_lower: f32,
+    /// Orbicularis oculi orbitalis at 1 (AU6: the cheek raised, the eye narrowed from below)
+    /// lowers the upper margin by this share of the gap ...
+    #[serde(default)]
+    pub orbital_upper: f32,
+    /// ... and raises the lower margin by this share.
+    #[serde(default)]
+    pub orbital_lower: f32,
     /// The upper lid follows this share of the gaze pitch.
     pub pitch_follow_upper: f32,
     /// The lower lid follows this share of the gaze pitch.
@@ -155,6 +162,15 @@ pub struct Mouth {
     /// Below this jaw opening the touching lips are also pressed together (their upward
     /// separation reduced by the same share, fully at a closed jaw, fading to none here).
     pub lip_press_below_jaw: f32,
+    /// Muscles that pull the closed lips apart (lip raisers and depressors), by name without
+    /// the side (both sides' mean counts) or with it, and how strongly: the press is weakened
+    /// by the sum of gain × contraction, and gone when that sum reaches its sealing strength.
+    #[serde(default)]
+    pub lip_parting: BTreeMap<String, f32>,
+    /// How much orbicularis oris at 1 adds to the press's sealing strength (1 with the
+    /// sphincter relaxed): a closing sphincter holds the lips together against the raisers.
+    #[serde(default)]
+    pub lip_press_sphincter: f32,
 }
 
 /// The tongue.
@@ -212,6 +228,18 @@ impl Physics {
         positive("lids.follow_modulus_pa", p.lids.follow_modulus_pa);
         positive("guard.max_displacement_mm", p.guard.max_displacement_mm);
         positive("guard.jump", p.guard.jump);
+        for (name, v) in [
+            ("lids.close_upper_share", p.lids.close_upper_share),
+            ("lids.levator_raise", p.lids.levator_raise),
+            ("lids.palpebral_upper", p.lids.palpebral_upper),
+            ("lids.palpebral_lower", p.lids.palpebral_lower),
+            ("lids.orbital_upper", p.lids.orbital_upper),
+            ("lids.orbital_lower", p.lids.orbital_lower),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                problems.push(format!("{name} must be a share of the gap in [0, 1]"));
+            }
+        }
         if !(p.solver.jacobi_relaxation > 0.0 && p.solver.jacobi_relaxation <= 0.5) {
             problems.push("solver.jacobi_relaxation must be in (0, 0.5]".to_string());
         }
@@ -264,6 +292,19 @@ impl Physics {
         if !(p.mouth.lip_press_below_jaw >= 0.0 && p.mouth.lip_press_below_jaw <= 1.0) {
             problems.push("mouth.lip_press_below_jaw must be in [0, 1]".to_string());
         }
+        if !(p.mouth.lip_press_sphincter >= 0.0 && p.mouth.lip_press_sphincter.is_finite()) {
+            problems.push("mouth.lip_press_sphincter must be zero or positive".to_string());
+        }
+        for (name, gain) in &p.mouth.lip_parting {
+            if lip_parting_controls(name).is_empty() {
+                problems.push(format!("mouth.lip_parting: unknown muscle `{name}`"));
+            }
+            if !(gain.is_finite() && *gain >= 0.0) {
+                problems.push(format!(
+                    "mouth.lip_parting: the gain of `{name}` must be zero or positive"
+                ));
+            }
+        }
         if problems.is_empty() {
             Ok(p)
         } else {
@@ -287,6 +328,19 @@ impl Physics {
             .cloned()
             .unwrap_or_default()
     }
+}
+
+/// The muscle controls a name in `mouth.lip_parting` stands for: the muscle itself, or both
+/// sides of a paired muscle named without its side.
+pub(crate) fn lip_parting_controls(name: &str) -> Vec<crate::controls::Control> {
+    crate::controls::Control::muscles()
+        .filter(|c| {
+            let n = c.name();
+            n == name
+                || n.strip_suffix("_l") == Some(name)
+                || n.strip_suffix("_r") == Some(name)
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -253,6 +253,10 @@ pub(crate) struct Model {
     pub lip_seal: f32,
     /// Jaw opening below which touching lips are also pressed together (0: never).
     pub lip_press_below_jaw: f32,
+    /// Muscles that pull the lips apart against the press: (control, gain per contraction).
+    pub lip_parting: Vec<(Control, f32)>,
+    /// What orbicularis oris at 1 adds to the press's sealing strength.
+    pub lip_press_sphincter: f32,
     /// Substeps per step.
     pub substeps: u32,
 }
@@ -627,6 +631,17 @@ impl Model {
             lip_contact: mm(ph.mouth.lip_contact_mm),
             lip_seal: ph.mouth.lip_seal,
             lip_press_below_jaw: ph.mouth.lip_press_below_jaw,
+            lip_parting: ph
+                .mouth
+                .lip_parting
+                .iter()
+                .flat_map(|(name, &gain)| {
+                    let cs = super::params::lip_parting_controls(name);
+                    let share = gain / cs.len().max(1) as f32;
+                    cs.into_iter().map(move |c| (c, share))
+                })
+                .collect(),
+            lip_press_sphincter: ph.mouth.lip_press_sphincter,
             substeps,
         })
     }

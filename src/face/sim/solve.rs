@@ -96,22 +96,26 @@ impl Carriers {
                 Control::LidCloseL,
                 Control::LevatorPalpebraeL,
                 Control::OrbicularisOculiPalpebralL,
+                Control::OrbicularisOculiOrbitalL,
             ),
             (
                 Control::LidCloseR,
                 Control::LevatorPalpebraeR,
                 Control::OrbicularisOculiPalpebralR,
+                Control::OrbicularisOculiOrbitalR,
             ),
         ];
-        for (e, (close, lev, palp)) in sides.into_iter().enumerate() {
+        for (e, (close, lev, palp, orb)) in sides.into_iter().enumerate() {
             let g = m.lid_eyes[e].gap;
-            let (close, lev, palp) = (c.get(close), c.get(lev), c.get(palp));
+            let (close, lev, palp, orb) = (c.get(close), c.get(lev), c.get(palp), c.get(orb));
             let share = lp.close_upper_share.clamp(0.0, 1.0);
             let mut up = -share * g * close + lp.levator_raise * g * lev
                 - lp.palpebral_upper * g * palp
+                - lp.orbital_upper * g * orb
                 + lp.pitch_follow_upper * pitch;
             let mut low = (1.0 - share) * g * close
                 + lp.palpebral_lower * g * palp
+                + lp.orbital_lower * g * orb
                 + lp.pitch_follow_lower * pitch;
             // The margins meet at most; they never cross.
             let open = g + up - low;
@@ -362,12 +366,7 @@ pub(crate) fn advance(
         compression: comp,
     };
     let relax = ph.solver.jacobi_relaxation;
-    // The closed jaw presses the lips together; opening, it lets them part.
-    let lip_press = if m.lip_press_below_jaw > 0.0 {
-        (1.0 - c.get(crate::controls::Control::JawOpen) / m.lip_press_below_jaw).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let lip_press = lip_press(m, c);
     for (p, q) in s.y4.iter_mut().zip(&s.y) {
         *p = q.extend(0.0);
     }
@@ -427,6 +426,21 @@ pub(crate) fn advance(
             s.x[vi] = s.y[vi];
         }
     }
+}
+
+/// How firmly touching lips are pressed together this step (0 to 1): the closed jaw presses
+/// them, opening it lets them part; the orbicularis oris adds to the seal and the lip raisers
+/// and depressors (`lip_parting`) pull the lips apart against it, so a raised upper lip (AU10)
+/// parts the lips over the teeth with the jaw closed, while a /p b m/ (the raisers held off,
+/// the sphincter on) stays sealed.
+fn lip_press(m: &Model, c: &FaceControls) -> f32 {
+    if m.lip_press_below_jaw <= 0.0 {
+        return 0.0;
+    }
+    let closed = (1.0 - c.get(Control::JawOpen) / m.lip_press_below_jaw).clamp(0.0, 1.0);
+    let seal = 1.0 + m.lip_press_sphincter * c.get(Control::OrbicularisOris);
+    let parting: f32 = m.lip_parting.iter().map(|&(mu, g)| g * c.get(mu)).sum();
+    closed * (seal - parting).clamp(0.0, 1.0)
 }
 
 /// Lips in front of the teeth, lids off the eyeballs, the lips not through each other.
