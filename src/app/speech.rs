@@ -18,13 +18,20 @@
 //!    animation's settling tail as silence, so the clock (which counts only samples played)
 //!    runs on until the face has come to rest.
 //!
+//! With a voice recording ([`SpeechRequest::recording`]) the worker instead reads the file,
+//! aligns it with the text box as its transcript (`crate::align`), reads the speaker's
+//! accents from it, and plays it as one part, the face's time-line on the recording's own.
+//!
 //! The next sentence is synthesized only when less than [`AHEAD_S`] of audio is left in the
 //! queue, so a new emotion reaches the voice at the next sentence, not several later.
 //! [`SpeechJob::stop`] cancels: the worker stops feeding the queue and closes the output, and
 //! the simulation thread drops the utterance at its next step.
 
 use super::sim_thread::{SimCommand, SpeechPart, SpeechStart};
+use crate::align::prosody::{self, F0Track};
+use crate::align::Aligner;
 use crate::animation::{AnimationConfig, Animator, Utterance};
+use crate::audio::decode::read_audio;
 use crate::audio::ring::StreamWriter;
 use crate::audio::{AudioError, Output, Pace};
 use crate::controls::FaceControls;
@@ -33,6 +40,7 @@ use crate::speech::frontend::sentence_documents;
 use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
 use crate::speech::voice::VoiceProsody;
+use crate::speech::SpeechBudget;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::SyncSender;
 use std::sync::{Arc, Mutex};
@@ -43,6 +51,9 @@ pub const AHEAD_S: f64 = 0.4;
 
 /// Seconds of audio the queue to the device holds.
 const QUEUE_S: usize = 4;
+
+/// The note when the sound device goes away mid-utterance.
+pub const DEVICE_LOST_NOTE: &str = "the sound device went away: the face goes on speaking silently";
 
 /// Opens the audio output for one utterance: (sample rate, queue capacity in samples) → the
 /// output and the writer that feeds it.
@@ -112,6 +123,9 @@ pub struct SpeechRequest {
     pub voice: String,
     /// The seed of blinks and glances.
     pub seed: u64,
+    /// A voice recording of the text to play instead of our voice (the text is its
+    /// transcript): the face speaks it, lip-synced from the alignment.
+    pub recording: Option<std::path::PathBuf>,
 }
 
 /// A running (or finished) utterance, held by the UI.
@@ -242,6 +256,7 @@ impl Worker {
     }
 
     fn note(&self, note: String) {
+        let note = crate::limits::tidy_message(&note);
         if let Ok(mut s) = self.shared.lock() {
             if !s.notes.contains(&note) {
                 s.notes.push(note);
@@ -283,6 +298,10 @@ impl Worker {
         if text.trim().is_empty() {
             return Err("there is nothing to say: type some text first".into());
         }
+        crate::limits::check_text_size(text, "the text").map_err(|e| e.to_string())?;
+        if let Some(path) = &self.request.recording {
+            return self.speak_recording(path, text);
+        }
         let format = InputFormat::detect(text);
         let opened = open_voice(&self.request.voice).map_err(|e| e.to_string())?;
         if let Some(n) = &opened.note {
@@ -304,12 +323,16 @@ impl Worker {
         let mut consumed = 0usize;
         let mut start_samples = 0usize;
         let mut tail_ms = 0.0f64;
+        let mut budget = SpeechBudget::default();
         loop {
             if self.cancelled() {
                 return Ok(());
             }
             // Before the next sentence: wait until the queue runs low, so it takes the
             // emotion in force when it is about to be heard.
+            if let Some((o, _)) = &output {
+                self.check_device(o);
+            }
             if let Some((_, w)) = &output {
                 let low = (AHEAD_S * f64::from(rate)) as usize;
                 while w.pending() > low && !self.cancelled() {
@@ -332,9 +355,9 @@ impl Worker {
             for w in &doc.warnings {
                 self.note(w.clone());
             }
-            let pcm = voice
-                .synthesize(&doc.segments())
-                .map_err(|e| e.to_string())?;
+            let segments = doc.segments();
+            budget.admit(&segments).map_err(|e| e.to_string())?;
+            let pcm = voice.synthesize(&segments).map_err(|e| e.to_string())?;
             let utterance = Utterance::new(std::slice::from_ref(&doc), rate);
             if utterance.segments.is_empty() {
                 continue;
@@ -394,9 +417,89 @@ impl Worker {
         // Dropping the writer ends the stream; wait for it to play out (or a stop).
         drop(w);
         while !o.is_done() && !self.cancelled() {
+            self.check_device(&o);
             std::thread::sleep(Duration::from_millis(10));
         }
         drop(o);
+        Ok(())
+    }
+
+    /// Says so once when the sound device went away: the face goes on, silently, on the
+    /// wall clock (the output plays the rest of the stream without it).
+    fn check_device(&self, o: &Output) {
+        if o.device_lost() {
+            self.note(DEVICE_LOST_NOTE.into());
+        }
+    }
+
+    /// Plays a voice recording with the face: aligned with its transcript `text`, the
+    /// speaker's accents read from it, the whole recording one part of the utterance.
+    fn speak_recording(&self, path: &std::path::Path, text: &str) -> Result<(), String> {
+        let recording = read_audio(path).map_err(|e| e.to_string())?;
+        let mono = recording.mono();
+        let aligner = Aligner::open(&self.request.voice).map_err(|e| e.to_string())?;
+        for n in &aligner.notes {
+            self.note(n.clone());
+        }
+        let mut alignment = aligner
+            .align(&mono, text)
+            .map_err(|e| format!("cannot align the recording with the text: {e}"))?;
+        for n in &alignment.notes {
+            self.note(n.clone());
+        }
+        if self.cancelled() {
+            return Ok(());
+        }
+        prosody::apply(&mut alignment, &F0Track::new(&mono));
+        let mood = self.mood();
+        alignment.show_emotion(mood.point);
+        let rate = mono.sample_rate;
+        let utterance = Utterance::new(&alignment.documents, rate);
+        let config = AnimationConfig {
+            idle: mood.point,
+            seed: self.request.seed,
+            rule: mood.rule,
+            ..AnimationConfig::default()
+        };
+        let animator =
+            Arc::new(Animator::new(&utterance, &config, &self.model).map_err(|e| e.to_string())?);
+        let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
+            .map_err(|e| format!("cannot play the recording: {e}"))?;
+        let ms_per_sample = 1000.0 / f64::from(rate);
+        let lead_ms = -animator.start_ms().min(0.0);
+        let tail_ms = (animator.duration_ms() - animator.audio_ms()).max(0.0);
+        self.send(SimCommand::Speak(SpeechStart {
+            id: self.request.id,
+            clock: Arc::new(o.clock()),
+            lead_ms,
+        }))?;
+        w.push_all(
+            &vec![0.0f32; (lead_ms / ms_per_sample).round() as usize],
+            &self.cancel,
+        );
+        self.send(SimCommand::SpeechPart(
+            self.request.id,
+            Box::new(SpeechPart {
+                start_ms: 0.0,
+                animator,
+                base: mood.blend,
+                base_activation: mood.point.activation,
+            }),
+        ))?;
+        if let Ok(mut s) = self.shared.lock() {
+            s.planned.push(mood.point);
+        }
+        self.set(SpeechStatus::Speaking { sentence: 1 });
+        w.push_all(&mono.samples, &self.cancel);
+        self.send(SimCommand::SpeechEnd(self.request.id))?;
+        w.push_all(
+            &vec![0.0f32; (tail_ms / ms_per_sample).round() as usize],
+            &self.cancel,
+        );
+        drop(w);
+        while !o.is_done() && !self.cancelled() {
+            std::thread::sleep(Duration::from_millis(10));
+        }
         Ok(())
     }
 

@@ -4,6 +4,25 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// Writes to standard output like `print!`, returning the error (from the enclosing function
+/// returning `anyhow::Result`) instead of panicking when stdout is closed.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
+/// Writes a line to standard output like `println!`, returning the error instead of
+/// panicking: a closed pipe (`talking-head emotions | head -3`) ends the program quietly.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
+mod align;
 mod animate;
 mod app;
 mod emotions;
@@ -11,6 +30,7 @@ mod expression;
 mod head;
 mod maryxml;
 mod record;
+mod recording;
 mod render;
 mod say;
 mod simulate;
@@ -27,6 +47,8 @@ struct Cli {
 enum Command {
     /// Open the desktop app (what the program does with no subcommand).
     App(app::Args),
+    /// Find where each word and phone of a voice recording is (JSON, Praat TextGrid).
+    Align(align::Args),
     /// Print the point, generating basics and muscle contractions of an emotion.
     Expression(expression::Args),
     /// List the known emotion words with their coordinates and sources.
@@ -52,6 +74,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::App(args)) => app::run(args),
+        Some(Command::Align(args)) => align::run(args),
         Some(Command::Expression(args)) => expression::run(args),
         Some(Command::Emotions(args)) => emotions::run(args),
         Some(Command::Head(args)) => head::run(args),
@@ -63,13 +86,40 @@ pub fn main() -> ExitCode {
         Some(Command::Simulate(args)) => simulate::run(args),
         None => app::run(app::Args::default()),
     };
+    let result = result.and_then(|()| {
+        use std::io::Write as _;
+        std::io::stdout().flush().map_err(anyhow::Error::from)
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of our output has gone (`| head`): stop quietly, with the status a
+        // program killed by SIGPIPE has (128 + 13), as other command-line tools do.
+        Err(err) if is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_STATUS),
         Err(err) => {
             eprintln!("error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The exit status after a closed standard output: that of a program ended by SIGPIPE.
+pub const BROKEN_PIPE_STATUS: u8 = 141;
+
+/// Whether an error comes from writing to a closed pipe.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Prints a warning on one short line (long runs of input cut, long numbers compact).
+pub(crate) fn warn(w: &str) {
+    eprintln!(
+        "warning: {}",
+        talking_head::limits::tidy_message(&w.replace('\n', " "))
+    );
 }
 
 /// An error and its causes on one line.
@@ -81,14 +131,14 @@ fn one_line(err: &anyhow::Error) -> String {
             parts.push(s);
         }
     }
-    parts.join(": ").replace('\n', " ")
+    talking_head::limits::tidy_message(&parts.join(": ").replace('\n', " "))
 }
 
 /// The emotion model built into the program, with its data warnings printed once.
 pub(crate) fn emotion_model() -> anyhow::Result<talking_head::emotion::EmotionModel> {
     let model = talking_head::emotion::EmotionModel::builtin()?;
     for w in &model.warnings {
-        eprintln!("warning: {w}");
+        warn(&w.to_string());
     }
     Ok(model)
 }
