@@ -112,15 +112,24 @@ fn between_two_basics_the_weights_pass_smoothly_from_one_to_the_other() {
     let arc = u1.angle_between(u2);
     let axis = u1.cross(u2).normalize();
     let weight = |w: &[(usize, f64)], k: usize| {
-        w.iter().find(|(x, _)| *x == k).map(|(_, w)| *w).unwrap_or(0.0)
+        w.iter()
+            .find(|(x, _)| *x == k)
+            .map(|(_, w)| *w)
+            .unwrap_or(0.0)
     };
     let mut last = (1.0, 0.0);
     for step in 0..=50 {
         let u = glam::DQuat::from_axis_angle(axis, arc * step as f64 / 50.0) * u1;
         let w = m.blender.sphere().weights(u);
         let (a, b) = (weight(&w, i), weight(&w, j));
-        assert!(a <= last.0 + 1e-9 && b >= last.1 - 1e-9, "step {step}: {w:?}");
-        assert!((a - last.0).abs() < 0.1 && (b - last.1).abs() < 0.1, "step {step}: {w:?}");
+        assert!(
+            a <= last.0 + 1e-9 && b >= last.1 - 1e-9,
+            "step {step}: {w:?}"
+        );
+        assert!(
+            (a - last.0).abs() < 0.1 && (b - last.1).abs() < 0.1,
+            "step {step}: {w:?}"
+        );
         last = (a, b);
     }
     assert!(last.1 > 0.999, "fear at its own direction: {last:?}");
@@ -197,7 +206,10 @@ fn no_jump_when_power_leaves_zero() {
         for p in [1.0, -1.0] {
             let at1 = window_face(&m, EmotionPoint::new(a, e, p));
             let d = at0.max_abs_diff(&at1);
-            assert!(d <= 0.05, "a={a}, e={e}: power 0 -> {p} moves a control by {d}");
+            assert!(
+                d <= 0.05,
+                "a={a}, e={e}: power 0 -> {p} moves a control by {d}"
+            );
         }
     }
     // At power 0 the sphere rule is the continuous rule, exactly.

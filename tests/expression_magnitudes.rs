@@ -51,10 +51,7 @@ impl Posed {
 
     /// The mean displacement of a left/right pair, mirrored so that +x is outward.
     fn pair(&self, stem: &str) -> Vec3 {
-        let (l, r) = (
-            self.d(&format!("{stem}_l")),
-            self.d(&format!("{stem}_r")),
-        );
+        let (l, r) = (self.d(&format!("{stem}_l")), self.d(&format!("{stem}_r")));
         Vec3::new(0.5 * (l.x - r.x), 0.5 * (l.y + r.y), 0.5 * (l.z + r.z))
     }
 
@@ -120,7 +117,11 @@ fn joy_lifts_the_corners_and_cheeks_and_narrows_the_eyes_from_below() {
             ("mouth corners up", corners.y, 4.0),
             ("mouth corners outward", corners.x, 3.0),
             ("cheeks up (suborbital)", p.pair("suborbital").y, 2.5),
-            ("cheeks up (inferior malar)", p.pair("inferior_malar").y, 2.5),
+            (
+                "cheeks up (inferior malar)",
+                p.pair("inferior_malar").y,
+                2.5,
+            ),
             ("lower lids up (AU6)", p.pair("lower_lid").y, 1.5),
             // The upper lip rises off the lower one, over the upper teeth.
             ("upper lip up", p.d("upper_lip_mid").y, 1.5),
@@ -190,7 +191,11 @@ fn fear_raises_and_draws_the_brows_widens_the_eyes_and_stretches_the_lips() {
                 1.5,
             ),
             ("upper lids up (AU5)", p.pair("upper_lid").y, 2.0),
-            ("mouth corners outward (AU20)", p.pair("mouth_corner").x, 3.0),
+            (
+                "mouth corners outward (AU20)",
+                p.pair("mouth_corner").x,
+                3.0,
+            ),
             ("jaw open (chin down)", chin_down, 2.0),
         ],
     );

@@ -1,5 +1,5 @@
 //! Rendered pixels, on whatever adapter wgpu finds (Mesa's lavapipe on CI): golden images of the
-//! simulated neutral, joy and surprise faces, and pictures that must differ where they should
+//! simulated neutral face and the six basic expressions (front and three-quarter), and pictures that must differ where they should
 //! (expressions, cameras, debug views, gaze, lids, tints, teeth, the inside of the mouth).
 //!
 //! Regenerate the golden images (after a deliberate change of the look) with
@@ -208,16 +208,44 @@ fn region_difference(a: &RgbaImage, b: &RgbaImage, (x, y): (f32, f32), r: i32) -
     sum / n.max(1.0)
 }
 
+/// The six basic expressions (and neutral), settled, front and three-quarter.
+const GOLDEN_FACES: [&str; 7] = [
+    "neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise",
+];
+
 #[test]
 fn the_settled_faces_match_their_golden_images() {
     // Regenerate with TALKING_HEAD_BLESS=1 (see the top of this file).
-    for emotion in ["neutral", "joy", "surprise"] {
+    for emotion in GOLDEN_FACES {
         let frame = settled(emotion);
         let mut f = fixture();
-        let img = f.front(&frame);
-        assert!(img.pixels().all(|p| p.0[3] == 255), "the image is opaque");
-        check_golden(&format!("{emotion}_front_512"), &img);
+        for (preset, name) in [
+            (CameraPreset::Front, "front"),
+            (CameraPreset::ThreeQuarter, "three_quarter"),
+        ] {
+            let view = View::new(f.camera(preset));
+            let img = f.render(&frame, &view);
+            assert!(img.pixels().all(|p| p.0[3] == 255), "the image is opaque");
+            check_golden(&format!("{emotion}_{name}_512"), &img);
+        }
     }
+}
+
+#[test]
+fn the_golden_tolerance_catches_a_real_change_of_expression() {
+    // Neutral's golden image against joy's render: the tolerance that absorbs renderer noise
+    // must not absorb a smile.
+    let golden = image::open(golden_path("neutral_front_512"))
+        .expect("neutral's golden image")
+        .to_rgba8();
+    let joy = fixture().front(&settled("joy"));
+    let d = image_difference(&joy, &golden, GOLDEN_PIXEL_THRESHOLD).expect("same size");
+    assert!(
+        !d.within(GOLDEN_MEAN_ABS, GOLDEN_DIFFERING_FRACTION),
+        "joy passes as neutral: mean {:.2}, {:.2}% of pixels differ",
+        d.mean_abs,
+        d.differing_fraction * 100.0
+    );
 }
 
 #[test]

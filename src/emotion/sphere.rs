@@ -69,7 +69,6 @@ pub struct SphereMesh {
     pub warnings: Vec<String>,
 }
 
-
 fn omega_deg(v: DVec3) -> f64 {
     v.y.atan2(v.x).to_degrees().rem_euclid(360.0)
 }
@@ -233,8 +232,16 @@ impl SphereMesh {
             target += 360.0;
         }
         let zone = |i: usize| -> f64 {
-            let gap_prev = if i > 0 { v.omega_deg[i] - v.omega_deg[i - 1] } else { f64::INFINITY };
-            let gap_next = if i + 1 < k { v.omega_deg[i + 1] - v.omega_deg[i] } else { f64::INFINITY };
+            let gap_prev = if i > 0 {
+                v.omega_deg[i] - v.omega_deg[i - 1]
+            } else {
+                f64::INFINITY
+            };
+            let gap_next = if i + 1 < k {
+                v.omega_deg[i + 1] - v.omega_deg[i]
+            } else {
+                f64::INFINITY
+            };
             1.0f64.min(gap_prev / 4.0).min(gap_next / 4.0)
         };
         let mut by_angle = vec![0.0; k];

@@ -336,9 +336,7 @@ pub(crate) fn lip_parting_controls(name: &str) -> Vec<crate::controls::Control> 
     crate::controls::Control::muscles()
         .filter(|c| {
             let n = c.name();
-            n == name
-                || n.strip_suffix("_l") == Some(name)
-                || n.strip_suffix("_r") == Some(name)
+            n == name || n.strip_suffix("_l") == Some(name) || n.strip_suffix("_r") == Some(name)
         })
         .collect()
 }
