@@ -130,7 +130,7 @@ fn bad_arguments_are_explained_before_any_rendering() {
         (vec!["--emotion", "jyo"], "unknown emotion word"),
         (
             vec!["--look", "/nonexistent/look.toml"],
-            "cannot read the look file",
+            "the look file /nonexistent/look.toml: cannot read",
         ),
     ] {
         let mut all = vec!["render", "--png", path];
