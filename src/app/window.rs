@@ -725,7 +725,7 @@ impl App {
         self.frames.tick();
         self.check_gpu();
         if let Some(sim) = &mut self.sim {
-            self.shown.clone_from(&sim.latest());
+            self.shown.clone_from(sim.latest());
         }
         let busy = self.status_ui(ui);
 
