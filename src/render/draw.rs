@@ -20,7 +20,6 @@
 
 use super::bake::{bake_vertices, triangle_soup, BakeSettings, Bvh};
 use super::camera::Camera;
-use super::folds::SkinStrain;
 use super::look::{srgb_to_linear, Look, SurfaceLook};
 use super::normals::VertexNormals;
 use super::scene::{Attachment, FrameState, HeadMesh, Material, MeshPart, ViewMode};
@@ -63,9 +62,6 @@ pub struct VertexDyn {
     pub position: [f32; 3],
     /// Unit normal.
     pub normal: [f32; 3],
-    /// Skin folds: the direction along which the skin is compressed (unit, rest frame) and
-    /// how much (see [`crate::render::SkinStrain`]); zero where nothing folds.
-    pub fold: [f32; 4],
 }
 
 /// UV, rest position and baked light: the vertex data that never moves.
@@ -144,8 +140,6 @@ pub(crate) struct PreparedPart {
     pub(crate) material: PartRaw,
     /// Whether the mesh is (nearly) closed, so its back faces are never seen.
     pub(crate) closed: bool,
-    /// The skin: its edges, to measure its compression (folds) every frame.
-    pub(crate) strain: Option<SkinStrain>,
 }
 
 /// Everything about a head that is prepared once: validated meshes, baked light, painted skin.
@@ -315,14 +309,6 @@ impl PreparedHead {
                 eye: eye.filter(|_| p.material == Material::Eye),
                 material,
                 closed: closed[i] && p.material != Material::Hair,
-                strain: (i == skin).then(|| {
-                    SkinStrain::smoothed(
-                        &p.indices,
-                        &p.positions,
-                        &p.weld,
-                        look.skin.folds.smoothing,
-                    )
-                }),
             });
         }
         let b = head.bounds();
@@ -468,15 +454,6 @@ fn material_block(
                 bottom + s.neck_fade_mm * MM,
             ];
             b.p[2] = [s.scatter_mm * MM, 0.0, 0.0, 0.0];
-            // Folds where the skin is compressed.
-            let f = &s.folds;
-            b.p[3] = [
-                f.depth_mm * MM,
-                1.0 / (f.spacing_mm.max(0.1) * MM),
-                f.compression_start,
-                f.compression_full.max(f.compression_start + 1e-3),
-            ];
-            b.p[4] = [f.crease_shade, 0.0, 0.0, 0.0];
             b
         }
         Material::Eye => {
@@ -545,7 +522,6 @@ pub struct DrawData {
     pub(crate) muscle_indices: Vec<u32>,
     scratch_positions: Vec<Vec3>,
     scratch_normals: Vec<Vec3>,
-    scratch_folds: Vec<[f32; 4]>,
 }
 
 impl DrawData {
@@ -565,7 +541,6 @@ impl DrawData {
             muscle_indices: Vec::new(),
             scratch_positions: Vec::new(),
             scratch_normals: Vec::new(),
-            scratch_folds: Vec::new(),
         }
     }
 
@@ -676,12 +651,6 @@ impl DrawData {
             self.scratch_normals.clear();
             self.scratch_normals.extend_from_slice(&part.rest_normals);
             part.normals.compute(positions, &mut self.scratch_normals);
-            // The skin's compression, for its folds.
-            self.scratch_folds.clear();
-            if let Some(strain) = &part.strain {
-                strain.compute(positions, &mut self.scratch_folds);
-            }
-            self.scratch_folds.resize(positions.len(), [0.0; 4]);
             self.dirty[i] = true;
             self.moved_last[i] = true;
             let out = &mut self.dynamic[i];
@@ -690,11 +659,9 @@ impl DrawData {
                 positions
                     .iter()
                     .zip(&self.scratch_normals)
-                    .zip(&self.scratch_folds)
-                    .map(|((p, n), f)| VertexDyn {
+                    .map(|(p, n)| VertexDyn {
                         position: p.to_array(),
                         normal: n.to_array(),
-                        fold: *f,
                     }),
             );
         }
@@ -726,7 +693,6 @@ fn interleave(positions: &[Vec3], normals: &[Vec3]) -> Vec<VertexDyn> {
         .map(|(p, n)| VertexDyn {
             position: p.to_array(),
             normal: n.to_array(),
-            fold: [0.0; 4],
         })
         .collect()
 }
