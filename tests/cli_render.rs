@@ -132,6 +132,10 @@ fn bad_arguments_are_explained_before_any_rendering() {
             vec!["--look", "/nonexistent/look.toml"],
             "the look file: cannot read the file /nonexistent/look.toml",
         ),
+        (
+            vec!["--quality", "ultra"],
+            "not one of auto, high, balanced, fast",
+        ),
     ] {
         let mut all = vec!["render", "--png", path];
         all.extend(args.iter().copied());
