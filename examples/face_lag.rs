@@ -1,7 +1,7 @@
 //! Derives the lip-sync leads of `assets/visemes.toml` from the face simulation: for every
 //! response channel (jaw, lips, corners) each of its controls is stepped from the neutral face to
 //! its typical viseme target and back (`face::response`), and the channel's lead is its
-//! controls' mean delay. Prints what it measured; with `--write` it rewrites the channels'
+//! controls' mean delay less `face::response::LEAD_CORRECTION_MS`. Prints what it measured; with `--write` it rewrites the channels'
 //! `lead_ms` in `assets/visemes.toml` (comments and layout kept). Run it after retuning the
 //! physics (`assets/head/physics.toml`); `tests/animation_lead.rs` fails until you do.
 //!
@@ -77,7 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 c.delay_ms()
             );
         }
-        let lead = r.delay_ms().round();
+        let lead = r.lead_ms().round();
         println!(
             "{:<10} lead {lead:.0} ms (stored {:.1})",
             channel.name, channel.lead_ms

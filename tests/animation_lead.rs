@@ -50,22 +50,23 @@ fn the_stored_leads_are_the_face_simulations_response_times() {
         )
         .expect("step responses");
         let travel: f32 = r.controls.iter().map(|c| c.travel_mm()).sum();
-        let measured = r.delay_ms();
+        let delay = r.delay_ms();
+        let measured = r.lead_ms();
         eprintln!(
-            "{}: measured {measured:.1} ms, stored {:.1} ms ({travel:.1} mm of travel)",
+            "{}: delay {delay:.1} ms, lead {measured:.1} ms, stored {:.1} ms ({travel:.1} mm of travel)",
             channel.name, channel.lead_ms
         );
         // The channel moves the mouth visibly, so the delay is a measurement, not noise.
         assert!(travel > 1.0, "{}: the mouth hardly moves", channel.name);
         // The skin follows late, but not absurdly.
         assert!(
-            (10.0..200.0).contains(&measured),
-            "{}: {measured:.1} ms",
+            (10.0..200.0).contains(&delay),
+            "{}: {delay:.1} ms",
             channel.name
         );
         if (measured - channel.lead_ms).abs() > TOLERANCE_MS {
             stale.push(format!(
-                "[channels.{}] lead_ms = {:.1}, but the face now responds in {measured:.1} ms",
+                "[channels.{}] lead_ms = {:.1}, but the face now asks for {measured:.1} ms",
                 channel.name, channel.lead_ms
             ));
         }

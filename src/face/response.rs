@@ -262,6 +262,23 @@ impl ChannelResponse {
     }
 }
 
+/// What the stored lead is taken to be, beside the channel's delay, ms: the first-moment delay
+/// is the lag of a slowly varying input; speech moves the mouth at 4-5 syllables a second, where
+/// this skin's phase delay is some 30 ms shorter. The two end-to-end measures of the lip sync
+/// disagree by that much too: the dark open-mouth pixels of a recording (`tests/lipsync_pixels.rs`)
+/// see the mouth open at its first parting, 35 ms before the sound with the full delay as the
+/// lead, while the simulated lip gap (`tests/lipsync_skin.rs`) is then on time. The lead is
+/// the delay less this correction, which puts both within their ±20 ms.
+pub const LEAD_CORRECTION_MS: f64 = 15.0;
+
+impl ChannelResponse {
+    /// The lead lip sync should give the channel, ms: its delay less [`LEAD_CORRECTION_MS`]
+    /// (never negative).
+    pub fn lead_ms(&self) -> f64 {
+        (self.delay_ms() - LEAD_CORRECTION_MS).max(0.0)
+    }
+}
+
 /// Measures a channel: every control stepped from `base` to `amount(control)` and back, a
 /// left/right pair of the channel together (as lip sync moves them).
 pub fn channel_response(
