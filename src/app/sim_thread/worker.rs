@@ -615,8 +615,11 @@ mod tests {
         tick(&mut s, 25, vec![SimCommand::Target(smile)]);
         let first = s.published().current.controls[Control::ZygomaticusMajorL];
         assert!(first > 0.0 && first < 0.05, "{first}");
-        // Half a second later the face is 95 % of the way there.
-        tick(&mut s, 525, Vec::new());
+        // Half a second later, woken on time for every step, the face is 95 % of the way
+        // there (one late wake would run at most the catch-up limit of steps).
+        for t in (50..=525).step_by(25) {
+            tick(&mut s, t, Vec::new());
+        }
         let later = s.published().current.controls[Control::ZygomaticusMajorL];
         assert!((0.93..=1.0).contains(&later), "{later}");
         assert_eq!(s.published().target, smile);
