@@ -95,6 +95,7 @@ fn check(word: &str, figures: &[(&str, f32, f32)]) {
         .filter(|((_, got, least), _)| got < least)
         .map(|(_, line)| line)
         .collect();
+    eprintln!("{word}: {}", table.join(", "));
     assert!(
         short.is_empty(),
         "{word}: {} short of the mark; all: {}",

@@ -111,10 +111,9 @@ fn the_mouth_in_the_pixels_meets_the_sound_within_20_ms() {
     ]);
 }
 
-/// At an x-fast rate the open-mouth pixels come about 25 ms before the sound (r 0.37): just
-/// outside the window; lip sync does not reach this goal at fast speech yet.
+/// At an x-fast rate too (the mouth in the pixels leads the sound by 20 ms, r 0.40, with the
+/// leads of `assets/visemes.toml`).
 #[test]
-#[ignore = "not reached yet: at x-fast speech the mouth in the pixels leads the sound by 25 ms"]
 fn at_a_fast_rate_too() {
     let fast = format!("<speak><prosody rate=\"x-fast\">{TEXT}</prosody></speak>");
     check(&[("fast", vec![fast.as_str(), "--input", "ssml"])]);

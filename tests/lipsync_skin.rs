@@ -90,20 +90,17 @@ fn check(cases: &[(&str, Vec<&str>)]) {
 fn the_simulated_lips_meet_the_sound_within_20_ms() {
     check(&[
         ("neutral", vec![TEXT]),
+        ("joy", vec![TEXT, "--emotion", "joy"]),
         ("sadness", vec![TEXT, "--emotion", "sadness"]),
     ]);
 }
 
-/// In joy and at an x-fast rate the lag is in the window (+10 ms), but the lip gap correlates
-/// with the sound less than the goal's 0.3 (joy 0.29; fast 0.2: the lips, which must close at
-/// every bilabial, hardly open for the short vowels between them). Lip sync does not reach the
-/// goal there yet.
+/// At an x-fast rate the lag is in the window (+5 ms), but the lip gap correlates with the
+/// sound less than the goal's 0.3 (r 0.21: the lips, which must close at every bilabial, hardly
+/// open for the short vowels between them). Lip sync does not reach the goal there yet.
 #[test]
-#[ignore = "not reached yet: the lip gap correlates with the sound at r 0.29 in joy, 0.2 fast"]
-fn in_joy_and_at_a_fast_rate_too() {
+#[ignore = "not reached yet: at x-fast speech the lip gap correlates with the sound at r 0.21"]
+fn at_a_fast_rate_too() {
     let fast = format!("<speak><prosody rate=\"x-fast\">{TEXT}</prosody></speak>");
-    check(&[
-        ("joy", vec![TEXT, "--emotion", "joy"]),
-        ("fast", vec![fast.as_str(), "--input", "ssml"]),
-    ]);
+    check(&[("fast", vec![fast.as_str(), "--input", "ssml"])]);
 }
