@@ -187,7 +187,9 @@ proptest! {
 }
 
 /// The face the window shows for a point: the panel's rule (the continuous rule, which gives
-/// way to the sphere rule as soon as power is not 0), blended.
+/// way to the sphere rule as soon as power is not 0), blended. The panel is the window's
+/// (feature `app`).
+#[cfg(feature = "app")]
 fn window_face(m: &EmotionModel, p: EmotionPoint) -> talking_head::controls::FaceControls {
     let panel = talking_head::ui::EmotionPanel {
         point: p,
@@ -196,6 +198,7 @@ fn window_face(m: &EmotionModel, p: EmotionPoint) -> talking_head::controls::Fac
     m.blend(&p, panel.effective_rule()).controls
 }
 
+#[cfg(feature = "app")]
 #[test]
 fn no_jump_when_power_leaves_zero() {
     // The two cases that jumped: at a=30, e=-90 platysma went from 0 to 1 and at a=10, e=-40 a
@@ -225,6 +228,7 @@ fn no_jump_when_power_leaves_zero() {
     }
 }
 
+#[cfg(feature = "app")]
 #[test]
 fn a_power_step_of_one_moves_no_control_by_more_than_five_hundredths() {
     // Every point of a grid over the space the user can drag (activation and evaluation in
