@@ -43,6 +43,9 @@
 //! assert_eq!(face.basics.len(), 2);
 //! ```
 
+// No function over the length `clippy.toml` sets (`too-many-lines-threshold`).
+#![warn(clippy::too_many_lines)]
+
 pub mod align;
 pub mod animation;
 #[cfg(feature = "app")]

@@ -218,14 +218,7 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
     }
     let model =
         crate::emotion::EmotionModel::builtin().map_err(|e| AppError::Data(e.to_string()))?;
-    let start_point = match &options.emotion {
-        Some(text) => Some(
-            model
-                .parse_point(text)
-                .map_err(|e| AppError::BadArgument(e.to_string()))?,
-        ),
-        None => None,
-    };
+    let start_point = start_point(&model, &options)?;
     let look = Look::builtin().map_err(|e| AppError::Data(e.to_string()))?;
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         return Err(AppError::NoDisplay);
@@ -233,13 +226,63 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
     let backends =
         wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY | wgpu::Backends::GL);
     probe_adapter(backends)?;
-    // One sample a pixel for egui (it antialiases its own shapes); the face is antialiased in
-    // the renderer's own attachments, as its quality tier says.
-    let samples: u32 = 1;
     let size = options
         .size
         .unwrap_or([settings.window.width, settings.window.height]);
+    let native = native_options(backends, size);
 
+    let screenshot = options
+        .screenshot
+        .clone()
+        .map(|path| window::ScreenshotJob {
+            path,
+            result: Arc::new(Mutex::new(None)),
+        });
+    let start = StartUp {
+        model,
+        settings,
+        look,
+        config_note,
+        start_point,
+        screenshot: screenshot.clone(),
+    };
+    let result = eframe::run_native(
+        "talking-head",
+        native,
+        Box::new(move |cc| create_app(cc, start)),
+    );
+    if let Err(e) = result {
+        let text = e.to_string();
+        if text.to_lowercase().contains("adapter") {
+            return Err(AppError::NoGpu(text));
+        }
+        return Err(AppError::Window(text));
+    }
+    screenshot_outcome(screenshot)
+}
+
+/// One sample a pixel for egui (it antialiases its own shapes); the face is antialiased in the
+/// renderer's own attachments, as its quality tier says.
+const EGUI_SAMPLES: u32 = 1;
+
+/// The emotion to start with, when the options name one.
+fn start_point(
+    model: &crate::emotion::EmotionModel,
+    options: &AppOptions,
+) -> Result<Option<crate::emotion::EmotionPoint>, AppError> {
+    match &options.emotion {
+        Some(text) => Ok(Some(
+            model
+                .parse_point(text)
+                .map_err(|e| AppError::BadArgument(e.to_string()))?,
+        )),
+        None => Ok(None),
+    }
+}
+
+/// The window's options: its title and size, and wgpu on `backends` with the best adapter
+/// that can draw into the window (real GPUs first).
+fn native_options(backends: wgpu::Backends, size: [f32; 2]) -> eframe::NativeOptions {
     let mut wgpu_setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     wgpu_setup.instance_descriptor.backends = backends;
     wgpu_setup.native_adapter_selector = Some(Arc::new(|adapters, surface| {
@@ -250,98 +293,91 @@ pub fn run(options: AppOptions) -> Result<(), AppError> {
             .cloned()
             .ok_or_else(|| "no graphics adapter can draw into the window".to_string())
     }));
-    let native = eframe::NativeOptions {
+    eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("talking-head")
             .with_inner_size(size)
             .with_min_inner_size([800.0, 500.0]),
         renderer: eframe::Renderer::Wgpu,
         depth_buffer: 24,
-        multisampling: samples as u16,
+        multisampling: EGUI_SAMPLES as u16,
         dithering: DITHERING,
         wgpu_options: egui_wgpu::WgpuConfiguration {
             wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(wgpu_setup),
             ..Default::default()
         },
         ..Default::default()
-    };
-
-    let screenshot = options
-        .screenshot
-        .clone()
-        .map(|path| window::ScreenshotJob {
-            path,
-            result: Arc::new(Mutex::new(None)),
-        });
-    let job = screenshot.clone();
-    let setup_error: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
-    let setup_error2 = Arc::clone(&setup_error);
-    let result = eframe::run_native(
-        "talking-head",
-        native,
-        Box::new(move |cc| {
-            let rs = cc
-                .wgpu_render_state
-                .as_ref()
-                .ok_or("eframe gave no wgpu render state")?;
-            let target = TargetFormat {
-                color: rs.target_format,
-                depth: wgpu::TextureFormat::Depth24Plus,
-                samples,
-            };
-            let renderer = Renderer::new(&rs.device, &rs.queue, target, look.clone())
-                .map_err(|e| e.to_string())?;
-            face_view::install_renderer(&mut rs.renderer.write().callback_resources, renderer);
-            let info = rs.adapter.get_info();
-            let mut app = App::new(
-                model,
-                settings,
-                Arc::new(RealClock::new()),
-                Box::new(face_stepper),
-            );
-            app.set_adapter(format!("{} ({:?})", info.name, info.device_type));
-            let lost = app.gpu_lost_signal();
-            rs.device.set_device_lost_callback(move |reason, message| {
-                if let Ok(mut l) = lost.lock() {
-                    *l = Some(format!("{reason:?}: {}", crate::limits::quote(&message)));
-                }
-            });
-            app.set_software_renderer(crate::render::is_software_adapter(&info));
-            if let Some(n) = &config_note {
-                eprintln!("note: {n}");
-                app.notice(n.clone());
-            }
-            if let Some(p) = start_point {
-                app.start_at(p);
-            }
-            // Each utterance opens the device anew; this only finds out once whether there is one.
-            if let Err(e) = crate::audio::Output::open_default(16_000, 1_600) {
-                let msg = format!(
-                    "no audio device ({e}): the face speaks silently, clocked by the wall clock"
-                );
-                eprintln!("note: {msg}");
-                app.notice(msg);
-                app.set_audio_opener(speech::silent_audio());
-            }
-            if let Err(e) = app.load_head_in_background(look) {
-                if let Ok(mut s) = setup_error2.lock() {
-                    *s = Some(e.to_string());
-                }
-                return Err(e.into());
-            }
-            if let Some(job) = job {
-                app.set_screenshot(job);
-            }
-            Ok(Box::new(app))
-        }),
-    );
-    if let Err(e) = result {
-        let text = e.to_string();
-        if text.to_lowercase().contains("adapter") {
-            return Err(AppError::NoGpu(text));
-        }
-        return Err(AppError::Window(text));
     }
+}
+
+/// What the window's first frame needs to make the app.
+struct StartUp {
+    model: crate::emotion::EmotionModel,
+    settings: Settings,
+    look: Look,
+    config_note: Option<String>,
+    start_point: Option<crate::emotion::EmotionPoint>,
+    screenshot: Option<window::ScreenshotJob>,
+}
+
+/// Makes the app once eframe has its wgpu device: the face's renderer installed in egui-wgpu's
+/// callback resources, the app told about the adapter and a lost device, the notes shown, the
+/// audio device tried once, and the head loading in the background.
+fn create_app(
+    cc: &eframe::CreationContext<'_>,
+    start: StartUp,
+) -> Result<Box<dyn eframe::App>, Box<dyn std::error::Error + Send + Sync>> {
+    let rs = cc
+        .wgpu_render_state
+        .as_ref()
+        .ok_or("eframe gave no wgpu render state")?;
+    let target = TargetFormat {
+        color: rs.target_format,
+        depth: wgpu::TextureFormat::Depth24Plus,
+        samples: EGUI_SAMPLES,
+    };
+    let renderer = Renderer::new(&rs.device, &rs.queue, target, start.look.clone())
+        .map_err(|e| e.to_string())?;
+    face_view::install_renderer(&mut rs.renderer.write().callback_resources, renderer);
+    let info = rs.adapter.get_info();
+    let mut app = App::new(
+        start.model,
+        start.settings,
+        Arc::new(RealClock::new()),
+        Box::new(face_stepper),
+    );
+    app.set_adapter(format!("{} ({:?})", info.name, info.device_type));
+    let lost = app.gpu_lost_signal();
+    rs.device.set_device_lost_callback(move |reason, message| {
+        if let Ok(mut l) = lost.lock() {
+            *l = Some(format!("{reason:?}: {}", crate::limits::quote(&message)));
+        }
+    });
+    app.set_software_renderer(crate::render::is_software_adapter(&info));
+    if let Some(n) = &start.config_note {
+        eprintln!("note: {n}");
+        app.notice(n.clone());
+    }
+    if let Some(p) = start.start_point {
+        app.start_at(p);
+    }
+    // Each utterance opens the device anew; this only finds out once whether there is one.
+    if let Err(e) = crate::audio::Output::open_default(16_000, 1_600) {
+        let msg =
+            format!("no audio device ({e}): the face speaks silently, clocked by the wall clock");
+        eprintln!("note: {msg}");
+        app.notice(msg);
+        app.set_audio_opener(speech::silent_audio());
+    }
+    app.load_head_in_background(start.look)?;
+    if let Some(job) = start.screenshot {
+        app.set_screenshot(job);
+    }
+    Ok(Box::new(app))
+}
+
+/// Whether the screenshot asked for was written.
+fn screenshot_outcome(screenshot: Option<window::ScreenshotJob>) -> Result<(), AppError> {
     if let Some(job) = screenshot {
         let outcome = job.result.lock().ok().and_then(|r| r.clone());
         match outcome {

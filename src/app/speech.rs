@@ -37,9 +37,11 @@ use crate::audio::ring::StreamWriter;
 use crate::audio::{AudioError, Output, Pace};
 use crate::controls::FaceControls;
 use crate::emotion::{BlendRule, EmotionModel, EmotionPoint};
-use crate::speech::frontend::sentence_documents;
+use crate::speech::document::Document;
+use crate::speech::frontend::{sentence_documents, SentenceDocuments};
 use crate::speech::input::InputFormat;
 use crate::speech::synth::open::open_voice;
+use crate::speech::synth::Synthesizer;
 use crate::speech::voice::VoiceProsody;
 use crate::speech::SpeechBudget;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -304,6 +306,50 @@ impl Worker {
             return self.speak_recording(path, text);
         }
         let format = InputFormat::detect(text);
+        let (voice, prosody) = self.open_voice()?;
+        let rate = voice.sample_rate();
+        let mood = self.mood();
+        let docs =
+            sentence_documents(text, format, &mood.point, &prosody).map_err(|e| e.to_string())?;
+        let mut sentences = Sentences {
+            text,
+            format,
+            prosody,
+            mood,
+            docs,
+            consumed: 0,
+        };
+        let mut played = Played {
+            rate,
+            ms_per_sample: 1000.0 / f64::from(rate),
+            output: None,
+            spoken: 0,
+            start_samples: 0,
+            tail_ms: 0.0,
+        };
+        let mut budget = SpeechBudget::default();
+        loop {
+            if self.cancelled() {
+                return Ok(());
+            }
+            self.wait_for_queue(&played);
+            let Some(doc) = sentences.next(self.mood())? else {
+                break;
+            };
+            self.speak_sentence(
+                &doc,
+                sentences.mood,
+                voice.as_ref(),
+                &mut budget,
+                &mut played,
+            )?;
+        }
+        self.play_out(played)
+    }
+
+    /// Opens the voice asked for (noting a fallback and the voice's warnings) and its pitch
+    /// lines for the front end.
+    fn open_voice(&self) -> Result<(Box<dyn Synthesizer>, VoiceProsody), String> {
         let opened = open_voice(&self.request.voice).map_err(|e| e.to_string())?;
         if let Some(n) = &opened.note {
             self.note(n.clone());
@@ -312,111 +358,117 @@ impl Worker {
             self.note(format!("voice {}: {w}", opened.name()));
         }
         let prosody = VoiceProsody::builtin(opened.name()).map_err(|e| e.to_string())?;
-        let voice = opened.voice;
-        let rate = voice.sample_rate();
-        let ms_per_sample = 1000.0 / f64::from(rate);
+        Ok((opened.voice, prosody))
+    }
 
-        let mut mood = self.mood();
-        let mut docs =
-            sentence_documents(text, format, &mood.point, &prosody).map_err(|e| e.to_string())?;
-        let mut output: Option<(Output, StreamWriter)> = None;
-        let mut spoken = 0usize;
-        let mut consumed = 0usize;
-        let mut start_samples = 0usize;
-        let mut tail_ms = 0.0f64;
-        let mut budget = SpeechBudget::default();
-        loop {
-            if self.cancelled() {
-                return Ok(());
-            }
-            // Before the next sentence: wait until the queue runs low, so it takes the
-            // emotion in force when it is about to be heard.
-            if let Some((o, _)) = &output {
-                self.check_device(o);
-            }
-            if let Some((_, w)) = &output {
-                let low = (AHEAD_S * f64::from(rate)) as usize;
-                while w.pending() > low && !self.cancelled() {
-                    std::thread::sleep(Duration::from_millis(5));
-                }
-            }
-            let now = self.mood();
-            if now != mood && format != InputFormat::MaryXml {
-                mood = now;
-                docs = sentence_documents(text, format, &mood.point, &prosody)
-                    .map_err(|e| e.to_string())?;
-                for _ in 0..consumed {
-                    docs.next();
-                }
-            }
-            let Some(doc) = docs.next() else {
-                break;
-            };
-            consumed += 1;
-            for w in &doc.warnings {
-                self.note(w.clone());
-            }
-            let segments = doc.segments();
-            budget.admit(&segments).map_err(|e| e.to_string())?;
-            let pcm = voice.synthesize(&segments).map_err(|e| e.to_string())?;
-            let utterance = Utterance::new(std::slice::from_ref(&doc), rate);
-            if utterance.segments.is_empty() {
-                continue;
-            }
-            let mut samples = pcm.samples;
-            samples.resize(utterance.samples, 0.0);
-            // Before and after speech the face shows the emotion chosen on the disc (a MaryXML
-            // document's own emotions show while it is spoken).
-            let config = AnimationConfig {
-                idle: mood.point,
-                seed: self.request.seed.wrapping_add(spoken as u64 * 7919),
-                rule: mood.rule,
-                ..AnimationConfig::default()
-            };
-            let animator = Arc::new(
-                Animator::new(&utterance, &config, &self.model).map_err(|e| e.to_string())?,
-            );
-            if output.is_none() {
-                let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
-                    .map_err(|e| format!("cannot play the speech: {e}"))?;
-                let lead_ms = -animator.start_ms().min(0.0);
-                let timing = o.timing();
-                let start = SpeechStart {
-                    id: self.request.id,
-                    clock: Arc::new(o.clock()),
-                    lead_ms,
-                    latency_ms: timing.latency.as_secs_f64() * 1000.0,
-                    block_ms: timing.block.as_secs_f64() * 1000.0,
-                };
-                self.send(SimCommand::Speak(start))?;
-                let lead = vec![0.0f32; (lead_ms / ms_per_sample).round() as usize];
-                w.push_all(&lead, &self.cancel);
-                output = Some((o, w));
-            }
-            tail_ms = (animator.duration_ms() - animator.audio_ms()).max(0.0);
-            let part = SpeechPart {
-                start_ms: start_samples as f64 * ms_per_sample,
-                animator,
-                base: mood.blend,
-                base_activation: mood.point.activation,
-            };
-            self.send(SimCommand::SpeechPart(self.request.id, Box::new(part)))?;
-            spoken += 1;
-            start_samples += samples.len();
-            if let Ok(mut s) = self.shared.lock() {
-                s.planned.push(mood.point);
-            }
-            self.set(SpeechStatus::Speaking { sentence: spoken });
-            if let Some((_, w)) = &mut output {
-                w.push_all(&samples, &self.cancel);
+    /// Before the next sentence: wait until the queue runs low, so it takes the emotion in
+    /// force when it is about to be heard.
+    fn wait_for_queue(&self, played: &Played) {
+        if let Some((o, _)) = &played.output {
+            self.check_device(o);
+        }
+        if let Some((_, w)) = &played.output {
+            let low = (AHEAD_S * f64::from(played.rate)) as usize;
+            while w.pending() > low && !self.cancelled() {
+                std::thread::sleep(Duration::from_millis(5));
             }
         }
-        let Some((o, mut w)) = output else {
+    }
+
+    /// One sentence: synthesized, its animation planned with the emotion in force `mood`, the
+    /// output opened for the first (the animation's lead-in first, as silence), the animation
+    /// handed to the simulation thread and the samples to the audio queue. A sentence with
+    /// no segments is skipped.
+    fn speak_sentence(
+        &self,
+        doc: &Document,
+        mood: Mood,
+        voice: &dyn Synthesizer,
+        budget: &mut SpeechBudget,
+        played: &mut Played,
+    ) -> Result<(), String> {
+        for w in &doc.warnings {
+            self.note(w.clone());
+        }
+        let segments = doc.segments();
+        budget.admit(&segments).map_err(|e| e.to_string())?;
+        let pcm = voice.synthesize(&segments).map_err(|e| e.to_string())?;
+        let utterance = Utterance::new(std::slice::from_ref(doc), played.rate);
+        if utterance.segments.is_empty() {
+            return Ok(());
+        }
+        let mut samples = pcm.samples;
+        samples.resize(utterance.samples, 0.0);
+        // Before and after speech the face shows the emotion chosen on the disc (a MaryXML
+        // document's own emotions show while it is spoken).
+        let config = AnimationConfig {
+            idle: mood.point,
+            seed: self.request.seed.wrapping_add(played.spoken as u64 * 7919),
+            rule: mood.rule,
+            ..AnimationConfig::default()
+        };
+        let animator =
+            Arc::new(Animator::new(&utterance, &config, &self.model).map_err(|e| e.to_string())?);
+        if played.output.is_none() {
+            played.output = Some(self.open_output(&animator, played)?);
+        }
+        played.tail_ms = (animator.duration_ms() - animator.audio_ms()).max(0.0);
+        let part = SpeechPart {
+            start_ms: played.start_samples as f64 * played.ms_per_sample,
+            animator,
+            base: mood.blend,
+            base_activation: mood.point.activation,
+        };
+        self.send(SimCommand::SpeechPart(self.request.id, Box::new(part)))?;
+        played.spoken += 1;
+        played.start_samples += samples.len();
+        if let Ok(mut s) = self.shared.lock() {
+            s.planned.push(mood.point);
+        }
+        self.set(SpeechStatus::Speaking {
+            sentence: played.spoken,
+        });
+        if let Some((_, w)) = &mut played.output {
+            w.push_all(&samples, &self.cancel);
+        }
+        Ok(())
+    }
+
+    /// Opens the audio output for the utterance, tells the simulation thread that speech
+    /// starts (its clock, the first animation's lead-in, the output's latency) and queues the
+    /// lead-in's silence.
+    fn open_output(
+        &self,
+        animator: &Animator,
+        played: &Played,
+    ) -> Result<(Output, StreamWriter), String> {
+        let rate = played.rate;
+        let (o, mut w) = (self.audio)(rate, rate as usize * QUEUE_S)
+            .map_err(|e| format!("cannot play the speech: {e}"))?;
+        let lead_ms = -animator.start_ms().min(0.0);
+        let timing = o.timing();
+        let start = SpeechStart {
+            id: self.request.id,
+            clock: Arc::new(o.clock()),
+            lead_ms,
+            latency_ms: timing.latency.as_secs_f64() * 1000.0,
+            block_ms: timing.block.as_secs_f64() * 1000.0,
+        };
+        self.send(SimCommand::Speak(start))?;
+        let lead = vec![0.0f32; (lead_ms / played.ms_per_sample).round() as usize];
+        w.push_all(&lead, &self.cancel);
+        Ok((o, w))
+    }
+
+    /// The utterance's end: the simulation told, the face's settling tail queued as silence,
+    /// and the stream played out (or stopped).
+    fn play_out(&self, played: Played) -> Result<(), String> {
+        let Some((o, mut w)) = played.output else {
             return Err("there is nothing to say: the text has no words".into());
         };
         self.send(SimCommand::SpeechEnd(self.request.id))?;
         // The face's settling tail plays over silence, so the clock runs on through it.
-        let tail = vec![0.0f32; (tail_ms / ms_per_sample).round() as usize];
+        let tail = vec![0.0f32; (played.tail_ms / played.ms_per_sample).round() as usize];
         w.push_all(&tail, &self.cancel);
         // Dropping the writer ends the stream; wait for it to play out (or a stop).
         drop(w);
@@ -517,4 +569,52 @@ impl Worker {
             .send(c)
             .map_err(|_| "the face simulation has stopped".to_string())
     }
+}
+
+/// The input's sentences, read with the emotion in force: when it changes (and the input is
+/// not MaryXML, whose emotions are its own), the input is read again with the new emotion and
+/// the sentences already taken are skipped, so the voice changes from the next sentence on.
+struct Sentences<'a> {
+    text: &'a str,
+    format: InputFormat,
+    prosody: VoiceProsody,
+    /// The emotion the sentences are read with.
+    mood: Mood,
+    docs: SentenceDocuments,
+    /// Sentences taken so far.
+    consumed: usize,
+}
+
+impl Sentences<'_> {
+    /// The next sentence, read with `now` (the emotion in force) if it changed.
+    fn next(&mut self, now: Mood) -> Result<Option<Document>, String> {
+        if now != self.mood && self.format != InputFormat::MaryXml {
+            self.mood = now;
+            self.docs = sentence_documents(self.text, self.format, &self.mood.point, &self.prosody)
+                .map_err(|e| e.to_string())?;
+            for _ in 0..self.consumed {
+                self.docs.next();
+            }
+        }
+        let Some(doc) = self.docs.next() else {
+            return Ok(None);
+        };
+        self.consumed += 1;
+        Ok(Some(doc))
+    }
+}
+
+/// What has been played of an utterance so far.
+struct Played {
+    /// The voice's sample rate, Hz.
+    rate: u32,
+    ms_per_sample: f64,
+    /// The output and its queue, opened with the first sentence.
+    output: Option<(Output, StreamWriter)>,
+    /// Sentences spoken.
+    spoken: usize,
+    /// Where the next sentence starts on the utterance, samples.
+    start_samples: usize,
+    /// The last sentence's animation tail after its audio, ms.
+    tail_ms: f64,
 }

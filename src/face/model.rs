@@ -183,88 +183,20 @@ impl HeadModel {
             },
             other => other,
         };
-        // Everything the data files name must be there.
-        let mut missing: Vec<String> = anatomy
-            .landmark_names()
-            .into_iter()
-            .map(str::to_string)
-            .chain(layout.landmark_names())
-            .filter(|n| !asset.landmarks.contains_key(n))
-            .collect();
-        missing.sort();
-        missing.dedup();
-        if !missing.is_empty() {
-            return Err(FaceError::Incomplete {
-                source_name: source.clone(),
-                problems: vec![format!(
-                    "missing landmarks {} (named by the anatomy and muscle files)",
-                    missing
-                        .iter()
-                        .map(|n| format!("`{n}`"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )],
-            });
-        }
-        let mesh = |name: &str| -> Result<TriMesh, FaceError> {
-            asset
-                .mesh(name)
-                .cloned()
-                .ok_or_else(|| FaceError::Incomplete {
-                    source_name: source.clone(),
-                    problems: vec![format!("missing mesh `{name}`")],
-                })
-        };
+        check_landmarks(&asset, anatomy, layout)?;
 
-        let skin = Skin::new(mesh("skin")?, asset.welds.get("skin").map(Vec::as_slice));
-        let mut landmark_nodes = BTreeMap::new();
-        let mut positions = BTreeMap::new();
-        for (name, lm) in &asset.landmarks {
-            let node = match (lm.mesh.as_deref(), lm.vertex) {
-                (Some("skin"), Some(v)) => skin.vertex_node[v as usize],
-                _ => skin.nearest_node(lm.position),
-            };
-            landmark_nodes.insert(name.clone(), node);
-            positions.insert(name.clone(), lm.position);
-        }
-        let lm = |name: &str| -> Result<Vec3, FaceError> {
-            positions
-                .get(name)
-                .copied()
-                .ok_or_else(|| FaceError::Incomplete {
-                    source_name: source.clone(),
-                    problems: vec![format!("missing landmark `{name}`")],
-                })
-        };
+        let skin = Skin::new(
+            asset_mesh(&asset, "skin")?,
+            asset.welds.get("skin").map(Vec::as_slice),
+        );
+        let (landmark_nodes, positions) = landmark_table(&asset, &skin);
+        let lm = |name: &str| landmark_position(&source, &positions, name);
 
-        let eye = |side: Side, name: &str, centre_name: &str| -> Result<Eye, FaceError> {
-            let mesh = mesh(name)?;
-            let centre = lm(centre_name)?;
-            let mut d: Vec<f32> = mesh.positions.iter().map(|p| p.distance(centre)).collect();
-            d.sort_by(f32::total_cmp);
-            let radius_m = d[d.len() / 2];
-            Ok(Eye {
-                side,
-                mesh,
-                centre,
-                radius_m,
-            })
-        };
         let eyes = [
-            eye(Side::Left, "eye_l", "eye_center_l")?,
-            eye(Side::Right, "eye_r", "eye_center_r")?,
+            build_eye(&asset, &positions, Side::Left, "eye_l", "eye_center_l")?,
+            build_eye(&asset, &positions, Side::Right, "eye_r", "eye_center_r")?,
         ];
-        let eye_distance = eyes[0].centre.distance(eyes[1].centre);
-        if !(eye_distance > 0.01 && eye_distance < 0.2) {
-            return Err(FaceError::Data {
-                source_name: source.clone(),
-                message: format!(
-                    "the eye centres are {:.1} mm apart; is the head in metres?",
-                    eye_distance * 1000.0
-                ),
-            });
-        }
-        let scale = eye_distance / (anatomy.reference_eye_distance_mm * 1e-3);
+        let scale = head_scale(&source, &eyes, anatomy)?;
 
         let marks = Marks {
             node: &landmark_nodes,
@@ -285,70 +217,22 @@ impl HeadModel {
         let bvh = Bvh::new(&skin.rest_positions, &skin.triangles);
         let bones = Bones::build(&skin, &bvh, &regions, anatomy, &landmark_nodes, hinge)
             .map_err(in_source)?;
-        // Muscles are placed on the face's surface, not inside the mouth or the eye sockets
-        // (behind a thin lip or lid, those can be nearer).
-        let surface: Vec<[u32; 3]> = skin
-            .triangles
-            .iter()
-            .copied()
-            .filter(|t| {
-                t.iter().all(|&v| {
-                    !matches!(
-                        regions.labels[v as usize],
-                        Region::MouthInterior | Region::EyeSocketL | Region::EyeSocketR
-                    )
-                })
-            })
-            .collect();
-        let surface_bvh = Bvh::new(&skin.rest_positions, &surface);
-        let fit = Fit {
-            skin: &skin,
-            regions: &regions,
-            bones: &bones,
-            landmarks: &positions,
-            scale,
-            surface: &surface,
-            bvh: &surface_bvh,
-        };
-        let muscles = muscles::build(layout, &fit).map_err(in_source)?;
+        let muscles =
+            fit_muscles(layout, &skin, &regions, &bones, &positions, scale).map_err(in_source)?;
 
-        let tongue_mesh = mesh("tongue")?;
-        let (root, tip) = (lm("tongue_root")?, lm("tongue_tip")?);
-        let axis = tip - root;
-        let along = tongue_mesh
-            .positions
-            .iter()
-            .map(|p| ((*p - root).dot(axis) / axis.length_squared().max(1e-12)).clamp(0.0, 1.0))
-            .collect();
-        let tongue = Tongue {
-            mesh: tongue_mesh,
-            root,
-            tip,
-            along,
-        };
-        let eyelashes = super::asset::optional_meshes()
-            .filter_map(|name| asset.mesh(name).map(|m| (name, m.clone())))
-            .map(|(name, mesh)| SkinAttached {
-                name: name.to_string(),
-                node: mesh
-                    .positions
-                    .iter()
-                    .map(|p| nearest_corner(&skin, &bvh, *p))
-                    .collect(),
-                mesh,
-            })
-            .collect();
+        let tongue = build_tongue(&asset, &positions)?;
+        let eyelashes = eyelashes(&asset, &skin, &bvh);
 
         Ok(HeadModel {
             source: source.clone(),
             teeth_upper: RigidPart {
                 name: "teeth_upper".into(),
-                mesh: mesh("teeth_upper")?,
+                mesh: asset_mesh(&asset, "teeth_upper")?,
                 bone: Bone::Skull,
             },
             teeth_lower: RigidPart {
                 name: "teeth_lower".into(),
-                mesh: mesh("teeth_lower")?,
+                mesh: asset_mesh(&asset, "teeth_lower")?,
                 bone: Bone::Mandible,
             },
             skin,
@@ -403,4 +287,186 @@ impl HeadModel {
     pub fn bounds(&self) -> (Vec3, Vec3) {
         bounds(&self.skin.rest_positions)
     }
+}
+
+/// Landmark positions by name.
+type Positions = BTreeMap<String, Vec3>;
+
+/// Everything the data files name must be there: the landmarks the anatomy and the muscle
+/// layout use, all missing ones named in one error.
+fn check_landmarks(
+    asset: &HeadAsset,
+    anatomy: &Anatomy,
+    layout: &MuscleLayout,
+) -> Result<(), FaceError> {
+    let mut missing: Vec<String> = anatomy
+        .landmark_names()
+        .into_iter()
+        .map(str::to_string)
+        .chain(layout.landmark_names())
+        .filter(|n| !asset.landmarks.contains_key(n))
+        .collect();
+    missing.sort();
+    missing.dedup();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(FaceError::Incomplete {
+        source_name: asset.source.clone(),
+        problems: vec![format!(
+            "missing landmarks {} (named by the anatomy and muscle files)",
+            missing
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )],
+    })
+}
+
+/// A mesh of the asset by name, or an error that names it.
+fn asset_mesh(asset: &HeadAsset, name: &str) -> Result<TriMesh, FaceError> {
+    asset
+        .mesh(name)
+        .cloned()
+        .ok_or_else(|| FaceError::Incomplete {
+            source_name: asset.source.clone(),
+            problems: vec![format!("missing mesh `{name}`")],
+        })
+}
+
+/// Every landmark's skin node (its vertex's node when it names a skin vertex, else the node
+/// nearest to it) and its position.
+fn landmark_table(asset: &HeadAsset, skin: &Skin) -> (BTreeMap<String, u32>, Positions) {
+    let mut landmark_nodes = BTreeMap::new();
+    let mut positions = BTreeMap::new();
+    for (name, lm) in &asset.landmarks {
+        let node = match (lm.mesh.as_deref(), lm.vertex) {
+            (Some("skin"), Some(v)) => skin.vertex_node[v as usize],
+            _ => skin.nearest_node(lm.position),
+        };
+        landmark_nodes.insert(name.clone(), node);
+        positions.insert(name.clone(), lm.position);
+    }
+    (landmark_nodes, positions)
+}
+
+/// A landmark's position by name, or an error that names it.
+fn landmark_position(source: &str, positions: &Positions, name: &str) -> Result<Vec3, FaceError> {
+    positions
+        .get(name)
+        .copied()
+        .ok_or_else(|| FaceError::Incomplete {
+            source_name: source.to_string(),
+            problems: vec![format!("missing landmark `{name}`")],
+        })
+}
+
+/// An eye: its mesh, the landmark it turns about and its radius (the median distance of its
+/// vertices from that centre).
+fn build_eye(
+    asset: &HeadAsset,
+    positions: &Positions,
+    side: Side,
+    name: &str,
+    centre_name: &str,
+) -> Result<Eye, FaceError> {
+    let mesh = asset_mesh(asset, name)?;
+    let centre = landmark_position(&asset.source, positions, centre_name)?;
+    let mut d: Vec<f32> = mesh.positions.iter().map(|p| p.distance(centre)).collect();
+    d.sort_by(f32::total_cmp);
+    let radius_m = d[d.len() / 2];
+    Ok(Eye {
+        side,
+        mesh,
+        centre,
+        radius_m,
+    })
+}
+
+/// The head's size relative to the reference head: the ratio of the eye distances. Eyes less
+/// than 1 cm or more than 20 cm apart say the head is not in metres.
+fn head_scale(source: &str, eyes: &[Eye; 2], anatomy: &Anatomy) -> Result<f32, FaceError> {
+    let eye_distance = eyes[0].centre.distance(eyes[1].centre);
+    if !(eye_distance > 0.01 && eye_distance < 0.2) {
+        return Err(FaceError::Data {
+            source_name: source.to_string(),
+            message: format!(
+                "the eye centres are {:.1} mm apart; is the head in metres?",
+                eye_distance * 1000.0
+            ),
+        });
+    }
+    Ok(eye_distance / (anatomy.reference_eye_distance_mm * 1e-3))
+}
+
+/// Muscles are placed on the face's surface, not inside the mouth or the eye sockets (behind a
+/// thin lip or lid, those can be nearer): the layout fitted to the skin's other triangles.
+fn fit_muscles(
+    layout: &MuscleLayout,
+    skin: &Skin,
+    regions: &Regions,
+    bones: &Bones,
+    positions: &Positions,
+    scale: f32,
+) -> Result<Vec<Muscle>, FaceError> {
+    let surface: Vec<[u32; 3]> = skin
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| {
+            t.iter().all(|&v| {
+                !matches!(
+                    regions.labels[v as usize],
+                    Region::MouthInterior | Region::EyeSocketL | Region::EyeSocketR
+                )
+            })
+        })
+        .collect();
+    let surface_bvh = Bvh::new(&skin.rest_positions, &surface);
+    let fit = Fit {
+        skin,
+        regions,
+        bones,
+        landmarks: positions,
+        scale,
+        surface: &surface,
+        bvh: &surface_bvh,
+    };
+    muscles::build(layout, &fit)
+}
+
+/// The tongue: its mesh, root and tip, and where each vertex lies between them.
+fn build_tongue(asset: &HeadAsset, positions: &Positions) -> Result<Tongue, FaceError> {
+    let tongue_mesh = asset_mesh(asset, "tongue")?;
+    let lm = |name: &str| landmark_position(&asset.source, positions, name);
+    let (root, tip) = (lm("tongue_root")?, lm("tongue_tip")?);
+    let axis = tip - root;
+    let along = tongue_mesh
+        .positions
+        .iter()
+        .map(|p| ((*p - root).dot(axis) / axis.length_squared().max(1e-12)).clamp(0.0, 1.0))
+        .collect();
+    Ok(Tongue {
+        mesh: tongue_mesh,
+        root,
+        tip,
+        along,
+    })
+}
+
+/// The asset's optional meshes (the eyelashes), each vertex riding on its nearest skin corner.
+fn eyelashes(asset: &HeadAsset, skin: &Skin, bvh: &Bvh) -> Vec<SkinAttached> {
+    super::asset::optional_meshes()
+        .filter_map(|name| asset.mesh(name).map(|m| (name, m.clone())))
+        .map(|(name, mesh)| SkinAttached {
+            name: name.to_string(),
+            node: mesh
+                .positions
+                .iter()
+                .map(|p| nearest_corner(skin, bvh, *p))
+                .collect(),
+            mesh,
+        })
+        .collect()
 }

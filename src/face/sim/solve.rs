@@ -1,5 +1,9 @@
 //! One step of the solver: targets from the controls, then substeps of projective (implicit,
 //! position-based) Jacobi updates, then the contact constraints.
+//!
+//! `advance` is a row of named stages: the muscles' targets, the nodes' current areas, each
+//! active node's share of the step (`NodeStep`), then for every substep the prediction, one
+//! Jacobi iteration (`solve_node` for each node), the contacts and the new positions.
 
 use super::params::Physics;
 use super::setup::{Carrier, Model, SpringQuad};
@@ -307,9 +311,27 @@ pub(crate) fn advance(
     let h = dt / substeps as f32;
     let carriers = Carriers::new(head, m, ph, c);
     muscle_targets(m, ph, c, &carriers, s);
-    let t = &ph.tissue;
+    current_areas(m, s);
+    node_steps(m, ph, &carriers, s);
 
-    // Volume: the current area of every node, from the triangles around it.
+    let sub = Substep::new(ph, h);
+    let lip_press = lip_press(m, c);
+    for (p, q) in s.y4.iter_mut().zip(&s.y) {
+        *p = q.extend(0.0);
+    }
+    for _ in 0..substeps {
+        predict(m, &sub, s);
+        jacobi(m, &sub, s);
+        for (k, &v) in m.active.iter().enumerate() {
+            s.y[v as usize] = s.xn[k].into();
+        }
+        contacts(m, &carriers, lip_press, s);
+        take_positions(m, &sub, s);
+    }
+}
+
+/// Volume: the current area of every node, from the triangles around it.
+fn current_areas(m: &Model, s: &mut Scratch) {
     for &v in &m.active {
         s.area[v as usize] = 0.0;
     }
@@ -320,6 +342,12 @@ pub(crate) fn advance(
             s.area[v as usize] += third;
         }
     }
+}
+
+/// Every active node's share of the step: its column's target (carried, and thickened as its
+/// area shrank), normal and bone point, its muscles' pull, its mass and stiffnesses.
+fn node_steps(m: &Model, ph: &Physics, carriers: &Carriers, s: &mut Scratch) {
+    let t = &ph.tissue;
     let [vlo, vhi] = t.volume_range;
     let min_thick = t.min_thickness;
     for (k, &v) in m.active.iter().enumerate() {
@@ -350,81 +378,115 @@ pub(crate) fn advance(
             quads: (m.quad_start[k], m.quad_start[k + 1]),
         };
     }
+}
 
-    let damp = 1.0 / (1.0 + ph.solver.damping_per_s * h);
-    let inv_h = 1.0 / h;
-    let inv_h2 = inv_h * inv_h;
-    let (thr, stiff, comp) = (
-        t.stretch_threshold,
-        t.stretch_stiffening,
-        t.compression_factor,
-    );
-    let bi = Biphasic {
-        threshold: thr,
-        inv_threshold: 1.0 / thr.max(1e-6),
-        stiffening: stiff,
-        compression: comp,
-    };
-    let relax = ph.solver.jacobi_relaxation;
-    let lip_press = lip_press(m, c);
-    for (p, q) in s.y4.iter_mut().zip(&s.y) {
-        *p = q.extend(0.0);
+/// What every substep of a step shares: its length, damping, the springs' biphasic law and
+/// the Jacobi relaxation.
+struct Substep {
+    /// The substep's length, seconds.
+    h: f32,
+    /// The velocity kept per substep.
+    damp: f32,
+    /// One over `h`.
+    inv_h: f32,
+    /// One over `h²`.
+    inv_h2: f32,
+    /// The springs' law.
+    bi: Biphasic,
+    /// How far from the prediction to the node's solve each iteration goes.
+    relax: f32,
+}
+
+impl Substep {
+    fn new(ph: &Physics, h: f32) -> Substep {
+        let t = &ph.tissue;
+        let damp = 1.0 / (1.0 + ph.solver.damping_per_s * h);
+        let inv_h = 1.0 / h;
+        let inv_h2 = inv_h * inv_h;
+        let (thr, stiff, comp) = (
+            t.stretch_threshold,
+            t.stretch_stiffening,
+            t.compression_factor,
+        );
+        let bi = Biphasic {
+            threshold: thr,
+            inv_threshold: 1.0 / thr.max(1e-6),
+            stiffening: stiff,
+            compression: comp,
+        };
+        Substep {
+            h,
+            damp,
+            inv_h,
+            inv_h2,
+            bi,
+            relax: ph.solver.jacobi_relaxation,
+        }
     }
-    for _ in 0..substeps {
-        for &v in &m.active {
-            let vi = v as usize;
-            let p = s.x[vi] + s.v[vi] * (h * damp);
-            s.y[vi] = p;
-            s.y4[vi] = p.extend(0.0);
-        }
-        {
-            let (y4, nodes) = (&s.y4, &s.nodes);
-            let solve = |k: usize| -> Vec3A {
-                let nd = &nodes[k];
-                let yi = Vec3A::from_vec4(y4[nd.node as usize]);
-                let mi = nd.mass * inv_h2;
-                let (a, n) = (nd.target, nd.normal);
-                let on_plane = yi - n * (yi - a).dot(n);
-                let (sn, sd) = springs(
-                    &m.quads[nd.quads.0 as usize..nd.quads.1 as usize],
-                    y4,
-                    yi,
-                    &bi,
-                );
-                let num = yi * mi + a * nd.k_shear + on_plane * nd.k_normal + nd.muscle + sn;
-                let den = mi + nd.k_shear + nd.k_normal + nd.muscle_k + sd;
-                // Under-relaxed Jacobi: halfway from the prediction to the node's solve, so
-                // that no mode of the iteration flips sign (with momentum it would grow).
-                let mut xn = yi.lerp(num / den, relax);
-                let above = (xn - nd.bone).dot(n);
-                if above < nd.least {
-                    xn += n * (nd.least - above);
+}
+
+/// The prediction: every active node carried on by its damped velocity.
+fn predict(m: &Model, sub: &Substep, s: &mut Scratch) {
+    for &v in &m.active {
+        let vi = v as usize;
+        let p = s.x[vi] + s.v[vi] * (sub.h * sub.damp);
+        s.y[vi] = p;
+        s.y4[vi] = p.extend(0.0);
+    }
+}
+
+/// One Jacobi iteration over the active nodes into `s.xn` (in parallel chunks when there are
+/// many; each node's solve reads only the predictions, so the result is the same).
+fn jacobi(m: &Model, sub: &Substep, s: &mut Scratch) {
+    let (y4, nodes) = (&s.y4, &s.nodes);
+    let solve = |k: usize| solve_node(m, &nodes[k], y4, sub);
+    if m.active.len() >= 2048 {
+        s.xn.par_chunks_mut(512)
+            .enumerate()
+            .for_each(|(ci, chunk)| {
+                for (j, out) in chunk.iter_mut().enumerate() {
+                    *out = solve(ci * 512 + j);
                 }
-                xn
-            };
-            if m.active.len() >= 2048 {
-                s.xn.par_chunks_mut(512)
-                    .enumerate()
-                    .for_each(|(ci, chunk)| {
-                        for (j, out) in chunk.iter_mut().enumerate() {
-                            *out = solve(ci * 512 + j);
-                        }
-                    });
-            } else {
-                for (k, out) in s.xn.iter_mut().enumerate() {
-                    *out = solve(k);
-                }
-            }
+            });
+    } else {
+        for (k, out) in s.xn.iter_mut().enumerate() {
+            *out = solve(k);
         }
-        for (k, &v) in m.active.iter().enumerate() {
-            s.y[v as usize] = s.xn[k].into();
-        }
-        contacts(m, &carriers, lip_press, s);
-        for &v in &m.active {
-            let vi = v as usize;
-            s.v[vi] = (s.y[vi] - s.x[vi]) * inv_h;
-            s.x[vi] = s.y[vi];
-        }
+    }
+}
+
+/// One node's solve: the weighted mean of its inertia, column, muscles and springs, relaxed
+/// from the prediction and kept above the bone.
+#[inline]
+fn solve_node(m: &Model, nd: &NodeStep, y4: &[Vec4], sub: &Substep) -> Vec3A {
+    let yi = Vec3A::from_vec4(y4[nd.node as usize]);
+    let mi = nd.mass * sub.inv_h2;
+    let (a, n) = (nd.target, nd.normal);
+    let on_plane = yi - n * (yi - a).dot(n);
+    let (sn, sd) = springs(
+        &m.quads[nd.quads.0 as usize..nd.quads.1 as usize],
+        y4,
+        yi,
+        &sub.bi,
+    );
+    let num = yi * mi + a * nd.k_shear + on_plane * nd.k_normal + nd.muscle + sn;
+    let den = mi + nd.k_shear + nd.k_normal + nd.muscle_k + sd;
+    // Under-relaxed Jacobi: halfway from the prediction to the node's solve, so that no mode
+    // of the iteration flips sign (with momentum it would grow).
+    let mut xn = yi.lerp(num / den, sub.relax);
+    let above = (xn - nd.bone).dot(n);
+    if above < nd.least {
+        xn += n * (nd.least - above);
+    }
+    xn
+}
+
+/// The substep's end: velocities from the motion, and the new positions taken.
+fn take_positions(m: &Model, sub: &Substep, s: &mut Scratch) {
+    for &v in &m.active {
+        let vi = v as usize;
+        s.v[vi] = (s.y[vi] - s.x[vi]) * sub.inv_h;
+        s.x[vi] = s.y[vi];
     }
 }
 
