@@ -83,6 +83,8 @@ struct SurfaceIn {
     @location(3) rest: vec3<f32>,
     // x: ambient occlusion, y: thickness (m), z: inside the mouth (0..1).
     @location(4) bake: vec3<f32>,
+    // Skin folds: xyz the direction of compression (rest frame), w how much (0 at rest).
+    @location(5) fold: vec4<f32>,
 };
 
 struct SurfaceOut {
@@ -93,6 +95,7 @@ struct SurfaceOut {
     @location(3) uv: vec2<f32>,
     @location(4) rest: vec3<f32>,
     @location(5) bake: vec3<f32>,
+    @location(6) fold: vec4<f32>,
 };
 
 fn surface_vertex(v: SurfaceIn) -> SurfaceOut {
@@ -107,6 +110,7 @@ fn surface_vertex(v: SurfaceIn) -> SurfaceOut {
     out.uv = v.uv;
     out.rest = v.rest;
     out.bake = v.bake;
+    out.fold = v.fold;
     return out;
 }
 

@@ -5,7 +5,9 @@
 //
 // Part parameters: p0.xy UV of the texture's corner, p0.zw its inverse size;
 // p1.x pore depth (m), p1.y pore cells per metre, p1.z/p1.w rest heights where the neck is
-// black / fully lit; p2.x how far red light travels under the skin into a shadow (m).
+// black / fully lit; p2.x how far red light travels under the skin into a shadow (m);
+// p3.x fold depth (m), p3.y fold lines per metre, p3.z/p3.w compression where folds begin /
+// are full; p4.x how much darker the bottom of a fold is.
 
 @fragment
 fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
@@ -23,12 +25,20 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     if (!front) {
         n_smooth = -n_smooth;
     }
+    // Folds where the skin is compressed: grooves across the direction of compression, laid
+    // out on the rest surface, as deep as the compression is strong. Diffuse light sees them.
+    let fold_dir = in.fold.xyz / max(length(in.fold.xyz), 1e-6);
+    let fold_amount = smoothstep(part.p3.z, part.p3.w, in.fold.w);
+    let crease = pow(0.5 + 0.5 * cos(2.0 * PI * dot(in.rest, fold_dir) * part.p3.y), 3.0);
+    let fold_h = -part.p3.x * fold_amount * crease;
+    let n_fold = bumped(n_smooth, in.world_pos, fold_h);
+    let crease_light = 1.0 - part.p4.x * fold_amount * crease;
     // Pores bump the specular layer; diffuse light, scattered under the surface, does not see
     // them.
-    var n = n_smooth;
+    var n = n_fold;
     if (PORES) {
         let pore = (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x;
-        n = bumped(n_smooth, in.world_pos, pore);
+        n = bumped(n_smooth, in.world_pos, fold_h + pore);
     }
     let v = normalize(g.camera_pos.xyz - in.world_pos);
     let ao = in.bake.x;
@@ -51,7 +61,7 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     for (var i = 0; i < LIGHT_COUNT; i = i + 1) {
         let l = g.light_dir[i].xyz;
         let color = g.light_color[i].rgb;
-        let ndl = dot(n_smooth, l);
+        let ndl = dot(n_fold, l);
         var s = 1.0;
         // Red light reaches further into the shadow's edge than green and blue.
         var red = 0.0;
@@ -84,11 +94,11 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
             spec = spec + color * (1.15 * ggx(n, v, l, rough, f0)) * s * gloss;
         }
     }
-    let ambient = hemisphere(n_smooth) * ao;
+    let ambient = hemisphere(n_fold) * ao;
     // Soft sky reflection, strongest at grazing angles.
     let fres = f0 + (1.0 - f0) * pow(1.0 - max(dot(n, v), 0.0), 5.0);
     let sky_spec = hemisphere(reflect(-v, n)) * fres * ao * 0.5 * gloss;
-    var color = albedo * (diffuse + ambient) + spec + sky_spec;
+    var color = albedo * (diffuse + ambient) * crease_light + spec + sky_spec;
     color = color * mouth_light(in.head_pos, in.bake.z) * neck;
     return finish(color);
 }

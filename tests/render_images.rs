@@ -1227,3 +1227,67 @@ fn no_adapter_is_a_clear_error_not_a_panic() {
         "{msg}"
     );
 }
+
+/// The fine variation of luminance in a square of half-side `r` around a point: the mean
+/// absolute difference of each pixel's luminance from the mean of its 7×7 neighbourhood, so
+/// that broad shading cancels and lines and creases do not.
+fn fine_variation(img: &RgbaImage, (x, y): (f32, f32), r: i32) -> f64 {
+    let lum = |px: i32, py: i32| -> f64 {
+        let p = img.get_pixel(
+            px.clamp(0, img.width() as i32 - 1) as u32,
+            py.clamp(0, img.height() as i32 - 1) as u32,
+        );
+        0.2126 * f64::from(p.0[0]) + 0.7152 * f64::from(p.0[1]) + 0.0722 * f64::from(p.0[2])
+    };
+    let (cx, cy) = (x.round() as i32, y.round() as i32);
+    let (mut sum, mut n) = (0.0, 0.0);
+    for py in cy - r..=cy + r {
+        for px in cx - r..=cx + r {
+            let mut local = 0.0;
+            for dy in -3..=3 {
+                for dx in -3..=3 {
+                    local += lum(px + dx, py + dy);
+                }
+            }
+            sum += (lum(px, py) - local / 49.0).abs();
+            n += 1.0;
+        }
+    }
+    sum / n
+}
+
+#[test]
+fn compressed_skin_folds_where_the_muscles_bunch_it() {
+    // Folds come from the simulated skin's compression, not from the expression's name: the
+    // smile bunches the cheek against the lip (the nasolabial fold), raised brows the forehead.
+    let (neutral, joy, surprise) = (settled("neutral"), settled("joy"), settled("surprise"));
+    let mut f = fixture();
+    let lm = |n: &str| f.head.landmark(n).expect(n);
+    let nasolabial = [1.0f32, -1.0].map(|side| {
+        let corner = lm(if side > 0.0 {
+            "mouth_corner_l"
+        } else {
+            "mouth_corner_r"
+        });
+        let ala = lm("subnasale") + Vec3::X * (side * 0.02);
+        f.project(corner.lerp(ala, 0.5))
+    });
+    let forehead = [
+        f.project(lm("supraglabella").lerp(lm("frontal_eminence_l"), 0.5)),
+        f.project(lm("supraglabella").lerp(lm("frontal_eminence_r"), 0.5)),
+    ];
+    let (n, j, s) = (f.front(&neutral), f.front(&joy), f.front(&surprise));
+    let variation = |img: &RgbaImage, at: &[(f32, f32); 2]| {
+        at.iter().map(|&p| fine_variation(img, p, 14)).sum::<f64>() / 2.0
+    };
+    let (n_cheek, j_cheek) = (variation(&n, &nasolabial), variation(&j, &nasolabial));
+    let (n_brow, s_brow) = (variation(&n, &forehead), variation(&s, &forehead));
+    assert!(
+        j_cheek >= 2.0 * n_cheek,
+        "beside the nose and mouth, joy's luminance varies {j_cheek:.2}, neutral's {n_cheek:.2}"
+    );
+    assert!(
+        s_brow >= 2.0 * n_brow,
+        "across the forehead, surprise's luminance varies {s_brow:.2}, neutral's {n_brow:.2}"
+    );
+}

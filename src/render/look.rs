@@ -206,6 +206,44 @@ pub struct SkinLook {
     pub scalp: ScalpLook,
     /// Tintable regions.
     pub regions: RegionsLook,
+    /// Folds and wrinkles where the simulated skin is compressed. Looks written before they
+    /// existed get the built-in look's.
+    #[serde(default)]
+    pub folds: FoldsLook,
+}
+
+/// Folds and wrinkles where the skin is compressed: lines across the direction of compression,
+/// as deep as the compression is strong, shading the skin through its normals (see
+/// [`crate::render::SkinStrain`]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FoldsLook {
+    /// Depth of a fold at full compression, millimetres (0: no folds).
+    pub depth_mm: f32,
+    /// Distance between neighbouring lines, millimetres.
+    pub spacing_mm: f32,
+    /// Compression (the fraction by which the skin is shortened) below which nothing folds ...
+    pub compression_start: f32,
+    /// ... and at which folds are at their full depth.
+    pub compression_full: f32,
+    /// How much the bottom of a fold is darkened (light reaches it less), 0 to 1.
+    pub crease_shade: f32,
+    /// How many times the compression is averaged over each vertex's neighbours, so that a
+    /// fold's direction turns smoothly over the face.
+    pub smoothing: u32,
+}
+
+impl Default for FoldsLook {
+    fn default() -> Self {
+        Self {
+            depth_mm: 0.6,
+            spacing_mm: 4.0,
+            compression_start: 0.02,
+            compression_full: 0.12,
+            crease_shade: 0.35,
+            smoothing: 12,
+        }
+    }
 }
 
 /// The lips' red.
@@ -452,6 +490,28 @@ impl Look {
         }
         if !(self.skin.scatter_mm >= 0.0 && self.skin.scatter_mm.is_finite()) {
             return Err("skin.scatter_mm must be zero or a positive number".into());
+        }
+        let f = &self.skin.folds;
+        if !(f.depth_mm >= 0.0 && f.depth_mm <= 5.0) {
+            return Err("skin.folds.depth_mm must be between 0 and 5".into());
+        }
+        if !(f.spacing_mm >= 0.5 && f.spacing_mm <= 50.0) {
+            return Err("skin.folds.spacing_mm must be between 0.5 and 50".into());
+        }
+        if !(f.compression_start >= 0.0
+            && f.compression_full > f.compression_start
+            && f.compression_full <= 1.0)
+        {
+            return Err(
+                "skin.folds: compression_start must be at least 0 and below compression_full, which is at most 1"
+                    .into(),
+            );
+        }
+        if f.smoothing > 64 {
+            return Err("skin.folds.smoothing must be at most 64".into());
+        }
+        if !(0.0..=1.0).contains(&f.crease_shade) {
+            return Err("skin.folds.crease_shade must be between 0 and 1".into());
         }
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
             return Err("exposure must be a positive number".into());

@@ -44,6 +44,7 @@ pub mod bake;
 mod camera;
 mod draw;
 pub mod face_adapter;
+mod folds;
 mod gpu;
 mod look;
 mod normals;
@@ -59,6 +60,7 @@ pub mod skin_texture;
 
 pub use camera::{Camera, CameraPreset};
 pub use draw::{DrawData, PreparedHead, View};
+pub use folds::SkinStrain;
 pub use gpu::{Gpu, GpuOptions};
 pub use look::{
     linear_channel_to_srgb, srgb_channel_to_linear, srgb_to_linear, Look, BUILTIN_LOOK,

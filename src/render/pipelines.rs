@@ -185,8 +185,8 @@ impl Modules {
     }
 }
 
-const DYN_ATTRS: [wgpu::VertexAttribute; 2] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+const DYN_ATTRS: [wgpu::VertexAttribute; 3] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 5 => Float32x4];
 const STATIC_ATTRS: [wgpu::VertexAttribute; 3] =
     wgpu::vertex_attr_array![2 => Float32x2, 3 => Float32x3, 4 => Float32x3];
 const POSITION_ATTRS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];

@@ -33,6 +33,7 @@ pub struct DrawData {
     scratch_normals: Vec<Vec3>,
     /// Edge of the shadow map in use (the quality tier's), or `None` for the look's.
     shadow_map_size: Option<u32>,
+    scratch_folds: Vec<[f32; 4]>,
 }
 
 impl DrawData {
@@ -53,6 +54,7 @@ impl DrawData {
             scratch_positions: Vec::new(),
             scratch_normals: Vec::new(),
             shadow_map_size: None,
+            scratch_folds: Vec::new(),
         }
     }
 
@@ -162,6 +164,12 @@ impl DrawData {
         self.scratch_normals.clear();
         self.scratch_normals.extend_from_slice(&part.rest_normals);
         part.normals.compute(positions, &mut self.scratch_normals);
+        // The skin's compression, for its folds.
+        self.scratch_folds.clear();
+        if let Some(strain) = &part.strain {
+            strain.compute(positions, &mut self.scratch_folds);
+        }
+        self.scratch_folds.resize(positions.len(), [0.0; 4]);
         self.dirty[i] = true;
         self.moved_last[i] = true;
         let out = &mut self.dynamic[i];
@@ -170,9 +178,11 @@ impl DrawData {
             positions
                 .iter()
                 .zip(&self.scratch_normals)
-                .map(|(p, n)| VertexDyn {
+                .zip(&self.scratch_folds)
+                .map(|((p, n), f)| VertexDyn {
                     position: p.to_array(),
                     normal: n.to_array(),
+                    fold: *f,
                 }),
         );
         Ok(())
@@ -244,6 +254,7 @@ fn interleave(positions: &[Vec3], normals: &[Vec3]) -> Vec<VertexDyn> {
         .map(|(p, n)| VertexDyn {
             position: p.to_array(),
             normal: n.to_array(),
+            fold: [0.0; 4],
         })
         .collect()
 }

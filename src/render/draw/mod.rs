@@ -67,6 +67,9 @@ pub struct VertexDyn {
     pub position: [f32; 3],
     /// Unit normal.
     pub normal: [f32; 3],
+    /// Skin folds: the direction along which the skin is compressed (unit, rest frame) and
+    /// how much (see [`crate::render::SkinStrain`]); zero where nothing folds.
+    pub fold: [f32; 4],
 }
 
 /// UV, rest position and baked light: the vertex data that never moves.

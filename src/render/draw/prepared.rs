@@ -4,6 +4,7 @@
 
 use super::{v4, PartRaw, VertexStatic, MM};
 use crate::render::bake::{bake_vertices, triangle_soup, BakeSettings, Bvh, VertexBake};
+use crate::render::folds::SkinStrain;
 use crate::render::look::{srgb_to_linear, Look, SurfaceLook};
 use crate::render::normals::VertexNormals;
 use crate::render::scene::{Attachment, HeadMesh, Material, MeshPart};
@@ -28,6 +29,8 @@ pub(crate) struct PreparedPart {
     pub(crate) material: PartRaw,
     /// Whether the mesh is (nearly) closed, so its back faces are never seen.
     pub(crate) closed: bool,
+    /// The skin: its edges, to measure its compression (folds) every frame.
+    pub(crate) strain: Option<SkinStrain>,
 }
 
 /// Everything about a head that is prepared once: validated meshes, baked light, painted skin.
@@ -109,6 +112,14 @@ impl PreparedHead {
                 eye: eye.filter(|_| p.material == Material::Eye),
                 material,
                 closed: closed[i] && p.material != Material::Hair,
+                strain: (i == skin).then(|| {
+                    SkinStrain::smoothed(
+                        &p.indices,
+                        &p.positions,
+                        &p.weld,
+                        look.skin.folds.smoothing,
+                    )
+                }),
             });
         }
         let b = head.bounds();
@@ -356,6 +367,15 @@ fn material_block(
                 bottom + s.neck_fade_mm * MM,
             ];
             b.p[2] = [s.scatter_mm * MM, 0.0, 0.0, 0.0];
+            // Folds where the skin is compressed.
+            let f = &s.folds;
+            b.p[3] = [
+                f.depth_mm * MM,
+                1.0 / (f.spacing_mm.max(0.1) * MM),
+                f.compression_start,
+                f.compression_full.max(f.compression_start + 1e-3),
+            ];
+            b.p[4] = [f.crease_shade, 0.0, 0.0, 0.0];
             b
         }
         Material::Eye => {
