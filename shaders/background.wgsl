@@ -19,14 +19,5 @@ fn vs_background(@builtin(vertex_index) i: u32) -> BackgroundOut {
 
 @fragment
 fn fs_background(in: BackgroundOut) -> @location(0) vec4<f32> {
-    var c = mix(g.bg_top.rgb, g.bg_bottom.rgb, smoothstep(0.0, 1.0, in.uv.y));
-    let d = in.uv - vec2<f32>(0.5, 0.42);
-    let vig = 1.0 - g.params.z * smoothstep(0.25, 0.85, length(d * vec2<f32>(1.0, 1.15)));
-    c = c * vig;
-    // The backdrop is not tone-mapped: it is already a display colour; only encoded.
-    var y = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    if (g.params.y > 0.5) {
-        y = linear_to_srgb(y);
-    }
-    return vec4<f32>(y, 1.0);
+    return vec4<f32>(backdrop(in.uv), 1.0);
 }

@@ -295,6 +295,26 @@ fn bumped(n: vec3<f32>, world_pos: vec3<f32>, height: f32) -> vec3<f32> {
     return normalize(abs(det) * n - surface_grad);
 }
 
+// As `bumped`, with the normal tilted by at most the angle whose tangent is `steepest`.
+fn bumped_within(n: vec3<f32>, world_pos: vec3<f32>, height: f32, steepest: f32) -> vec3<f32> {
+    let dpx = dpdx(world_pos);
+    let dpy = dpdy(world_pos);
+    let dhx = dpdx(height);
+    let dhy = dpdy(height);
+    let r1 = cross(dpy, n);
+    let r2 = cross(n, dpx);
+    let det = dot(dpx, r1);
+    if (abs(det) < 1e-20) {
+        return n;
+    }
+    var slope = sign(det) * (dhx * r1 + dhy * r2) / abs(det);
+    let l = length(slope);
+    if (l > steepest) {
+        slope = slope * (steepest / l);
+    }
+    return normalize(n - slope);
+}
+
 fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
     let lo = c * 12.92;
     let hi = 1.055 * pow(max(c, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.4)) - 0.055;
@@ -324,6 +344,21 @@ fn neutral_tone(c: vec3<f32>) -> vec3<f32> {
 }
 
 // Exposure, tone mapping, and sRGB encoding when the target does not do it.
+// The backdrop's colour at `uv` (0 to 1 across the viewport, down): a vertical gradient with a
+// soft vignette, encoded as `finish` encodes. The skin fades into it where the neck was cut.
+fn backdrop(uv: vec2<f32>) -> vec3<f32> {
+    var c = mix(g.bg_top.rgb, g.bg_bottom.rgb, smoothstep(0.0, 1.0, uv.y));
+    let d = uv - vec2<f32>(0.5, 0.42);
+    let vig = 1.0 - g.params.z * smoothstep(0.25, 0.85, length(d * vec2<f32>(1.0, 1.15)));
+    c = c * vig;
+    // The backdrop is not tone-mapped: it is already a display colour; only encoded.
+    var y = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    if (g.params.y > 0.5) {
+        y = linear_to_srgb(y);
+    }
+    return y;
+}
+
 fn finish(c: vec3<f32>) -> vec4<f32> {
     let x = max(c * g.params.x, vec3<f32>(0.0));
     var y = clamp(neutral_tone(x), vec3<f32>(0.0), vec3<f32>(1.0));

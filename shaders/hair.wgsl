@@ -1,8 +1,10 @@
 // Eyelash cards: dark strands. The cards' u runs along the lid (p0.x hairs from 0 to 1) and v
 // from the root (0) to the tips (1); each hair thins toward its tip (p0.y) and the hairs are
 // of different lengths. Lashes below the eye's centre (p1.xyz, when p1.w is 1) are the lower
-// lid's: fewer and shorter. Coverage becomes MSAA coverage (alpha to coverage), so the strands
-// stay soft.
+// lid's: fewer and shorter. Each hair is thin and thins out toward its tip, so that at a few
+// pixels per millimetre the lashes read as a soft dark fringe over a dark line at their roots,
+// not as black spikes. Coverage becomes MSAA coverage (alpha to coverage), so the strands stay
+// soft.
 
 @fragment
 fn fs_hair(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
@@ -29,14 +31,16 @@ fn fs_hair(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     let lean = (hash3(vec3<f32>(hair, 2.0, 0.0)) - 0.5) * 0.6 * in.uv.y - curl + gather;
     let u = in.uv.x * count + lean;
     let x = abs(fract(u) - 0.5) * 2.0;
-    let width = 0.75 * (1.0 - part.p0.y * in.uv.y);
-    var alpha = 1.0 - smoothstep(width * 0.4, width, x);
+    let width = 0.5 * (1.0 - part.p0.y * in.uv.y);
+    var alpha = 1.0 - smoothstep(width * 0.2, width, x);
+    // Thinner toward the tip: less and less of a pixel is hair.
+    alpha = alpha * mix(0.85, 0.25, in.uv.y);
     // Hairs of different lengths, and a few gaps.
     let len = reach * (0.5 + 0.5 * jitter);
     alpha = alpha * (1.0 - smoothstep(len - 0.1, len, in.uv.y));
     alpha = alpha * step(keep, hash3(vec3<f32>(hair, 3.0, 0.0)));
-    // The roots make a continuous dark line along the lid.
-    alpha = max(alpha, 1.0 - smoothstep(0.05, 0.12, in.uv.y));
+    // The roots make a continuous dark line along the lid, soft at its outer edge.
+    alpha = max(alpha, 0.9 * (1.0 - smoothstep(0.03, 0.16, in.uv.y)));
     alpha = alpha * part.albedo.a;
     let v = normalize(g.camera_pos.xyz - in.world_pos);
     var light = vec3<f32>(0.0);

@@ -1282,6 +1282,9 @@ fn compressed_skin_folds_where_the_muscles_bunch_it() {
     };
     let (n_cheek, j_cheek) = (variation(&n, &nasolabial), variation(&j, &nasolabial));
     let (n_brow, s_brow) = (variation(&n, &forehead), variation(&s, &forehead));
+    println!(
+        "fine luminance variation: nasolabial joy {j_cheek:.2} neutral {n_cheek:.2}; forehead surprise {s_brow:.2} neutral {n_brow:.2}"
+    );
     assert!(
         j_cheek >= 2.0 * n_cheek,
         "beside the nose and mouth, joy's luminance varies {j_cheek:.2}, neutral's {n_cheek:.2}"

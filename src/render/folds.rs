@@ -7,8 +7,11 @@
 //! give a compression tensor `Σ c·u uᵀ` (c: how much shorter the edge is, u: its rest direction),
 //! smoothed once over the neighbours; its largest eigenvalue is the compression, its
 //! eigenvector the direction. The skin shader turns these into a height field of lines across
-//! that direction, laid out on the rest surface, and perturbs the normals with it (see
-//! `shaders/skin.wgsl`); how deep and how dense the lines are is in `[skin.folds]` of the look.
+//! that direction, laid out on the rest surface (along the nearest of a few fixed directions of
+//! the head, blended, so the lines do not crowd where the direction turns; faded to their mean
+//! where they would come closer than two pixels), and perturbs the normals with it, by a
+//! bounded angle (see `shaders/skin.wgsl`); how deep, how dense and how steep the lines are is
+//! in `[skin.folds]` of the look.
 //!
 //! Nothing here knows about expressions: every blend and every speech frame gets the folds
 //! its muscles make.

@@ -186,7 +186,8 @@ pub struct SkinLook {
     pub specular: f32,
     /// Depth of the pore bumps, millimetres (they are a millimetre across).
     pub pores: f32,
-    /// Height above the neck's cut over which the neck fades into the dark.
+    /// Height above the neck's cut (its highest point) over which the neck fades into the
+    /// backdrop, so that the cut, however ragged, never shows.
     pub neck_fade_mm: f32,
     /// The red of the lips.
     pub lips: LipsLook,
@@ -231,17 +232,35 @@ pub struct FoldsLook {
     /// How many times the compression is averaged over each vertex's neighbours, so that a
     /// fold's direction turns smoothly over the face.
     pub smoothing: u32,
+    /// The steepest a fold's side tilts the surface, degrees: a bound on how far a fold can
+    /// turn the skin from the light, however strongly the skin is compressed.
+    #[serde(default = "default_fold_steepest_deg")]
+    pub steepest_deg: f32,
+    /// Within this distance of an eyeball's surface (the lids) the skin does not fold; the
+    /// folds come in over as much again, millimetres.
+    #[serde(default = "default_fold_lid_clearance_mm")]
+    pub lid_clearance_mm: f32,
+}
+
+fn default_fold_lid_clearance_mm() -> f32 {
+    4.0
+}
+
+fn default_fold_steepest_deg() -> f32 {
+    30.0
 }
 
 impl Default for FoldsLook {
     fn default() -> Self {
         Self {
             depth_mm: 0.6,
-            spacing_mm: 4.0,
-            compression_start: 0.02,
-            compression_full: 0.12,
+            spacing_mm: 7.0,
+            compression_start: 0.025,
+            compression_full: 0.06,
             crease_shade: 0.35,
             smoothing: 12,
+            steepest_deg: default_fold_steepest_deg(),
+            lid_clearance_mm: default_fold_lid_clearance_mm(),
         }
     }
 }
@@ -509,6 +528,12 @@ impl Look {
         }
         if f.smoothing > 64 {
             return Err("skin.folds.smoothing must be at most 64".into());
+        }
+        if !(f.lid_clearance_mm >= 0.0 && f.lid_clearance_mm <= 30.0) {
+            return Err("skin.folds.lid_clearance_mm must be between 0 and 30".into());
+        }
+        if !(f.steepest_deg >= 0.0 && f.steepest_deg <= 80.0) {
+            return Err("skin.folds.steepest_deg must be between 0 and 80".into());
         }
         if !(0.0..=1.0).contains(&f.crease_shade) {
             return Err("skin.folds.crease_shade must be between 0 and 1".into());

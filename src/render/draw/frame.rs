@@ -168,6 +168,9 @@ impl DrawData {
         self.scratch_folds.clear();
         if let Some(strain) = &part.strain {
             strain.compute(positions, &mut self.scratch_folds);
+            for (f, w) in self.scratch_folds.iter_mut().zip(&part.fold_weight) {
+                f[3] *= w;
+            }
         }
         self.scratch_folds.resize(positions.len(), [0.0; 4]);
         self.dirty[i] = true;

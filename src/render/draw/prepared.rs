@@ -31,6 +31,9 @@ pub(crate) struct PreparedPart {
     pub(crate) closed: bool,
     /// The skin: its edges, to measure its compression (folds) every frame.
     pub(crate) strain: Option<SkinStrain>,
+    /// The skin: how much each vertex may fold (0 on the lids, which slide over the eyeballs
+    /// and stay smooth, 1 elsewhere).
+    pub(crate) fold_weight: Vec<f32>,
 }
 
 /// Everything about a head that is prepared once: validated meshes, baked light, painted skin.
@@ -112,6 +115,15 @@ impl PreparedHead {
                 eye: eye.filter(|_| p.material == Material::Eye),
                 material,
                 closed: closed[i] && p.material != Material::Hair,
+                fold_weight: if i == skin {
+                    fold_weights(
+                        &p.positions,
+                        &eyeballs,
+                        look.skin.folds.lid_clearance_mm * MM,
+                    )
+                } else {
+                    Vec::new()
+                },
                 strain: (i == skin).then(|| {
                     SkinStrain::smoothed(
                         &p.indices,
@@ -313,6 +325,50 @@ pub(super) fn nearest(points: &[Vec3], q: Vec3) -> u32 {
     best.1
 }
 
+/// How much each skin vertex may fold: nothing within `clearance` of an eyeball's surface (the
+/// lids lie on the eyeballs and slide over them: closing, they are stretched, not folded, and
+/// a crease there would darken the closed eye), rising smoothly to full over as much again.
+fn fold_weights(positions: &[Vec3], eyeballs: &[(Vec3, f32)], clearance: f32) -> Vec<f32> {
+    positions
+        .iter()
+        .map(|p| {
+            eyeballs
+                .iter()
+                .map(|(c, r)| {
+                    let gap = (*p - *c).length() - r;
+                    crate::curves::smoothstep(clearance, 2.0 * clearance, gap)
+                })
+                .fold(1.0, f32::min)
+        })
+        .collect()
+}
+
+/// The height of the neck's cut: the highest point of the mesh's open edges in its lowest
+/// fifth (a cut is rarely level), or its lowest point when it is closed there.
+fn cut_top(p: &MeshPart) -> f32 {
+    let b = p.bounds();
+    let below = b.min.y + 0.2 * (b.max.y - b.min.y);
+    let key = |v: u32| {
+        let q = p.positions[v as usize];
+        [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()]
+    };
+    let mut count: std::collections::HashMap<([u32; 3], [u32; 3]), (u32, u32)> =
+        std::collections::HashMap::new();
+    for t in p.indices.chunks_exact(3) {
+        for (a, c) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let (ka, kc) = (key(a), key(c));
+            let e = count.entry((ka.min(kc), ka.max(kc))).or_insert((0, a));
+            e.0 += 1;
+        }
+    }
+    count
+        .values()
+        .filter(|(n, _)| *n == 1)
+        .map(|(_, v)| p.positions[*v as usize].y)
+        .filter(|y| *y < below)
+        .fold(b.min.y, f32::max)
+}
+
 /// Every edge of a triangle list once, as a line list.
 pub(super) fn edges(indices: &[u32]) -> Vec<u32> {
     let mut e: Vec<(u32, u32)> = indices
@@ -358,13 +414,14 @@ fn material_block(
                 1.0 / size.x,
                 1.0 / size.y,
             ];
-            // Pore bumps about a millimetre across; the neck fades out above the cut.
-            let bottom = p.bounds().min.y;
+            // Pore bumps about a millimetre across; the neck fades into the backdrop above the
+            // cut.
+            let cut = cut_top(p);
             b.p[1] = [
                 s.pores * MM,
                 1.0 / (1.0 * MM),
-                bottom + s.neck_fade_mm * MM * 0.15,
-                bottom + s.neck_fade_mm * MM,
+                cut,
+                cut + s.neck_fade_mm.max(0.1) * MM,
             ];
             b.p[2] = [s.scatter_mm * MM, 0.0, 0.0, 0.0];
             // Folds where the skin is compressed.
@@ -375,7 +432,7 @@ fn material_block(
                 f.compression_start,
                 f.compression_full.max(f.compression_start + 1e-3),
             ];
-            b.p[4] = [f.crease_shade, 0.0, 0.0, 0.0];
+            b.p[4] = [f.crease_shade, f.steepest_deg.to_radians().tan(), 0.0, 0.0];
             b
         }
         Material::Eye => {
