@@ -27,7 +27,7 @@
 //! assert_eq!(tex.color_srgb.len(), 64 * 64);
 //! ```
 
-use super::look::{linear_channel_to_srgb, srgb_to_linear, SkinLook};
+use super::look::{linear_channel_to_srgb, srgb_to_linear, LipsLook, SkinLook};
 use super::scene::MeshPart;
 use crate::curves::smoothstep;
 use glam::{Vec2, Vec3};
@@ -340,6 +340,22 @@ impl MouthFrame {
     pub fn local(&self, p: Vec3) -> Vec3 {
         let d = p - self.origin;
         Vec3::new(d.dot(self.x), d.dot(self.y), d.dot(self.z))
+    }
+
+    /// How much a skin point (rest position) belongs to the red of the lips, outside and in,
+    /// margins included: the band between the lips' heights above and below the line where
+    /// they meet (the landmarks' or `lips`'), narrowing toward the corners, `edge` wider.
+    pub fn red_lip_weight(&self, p: Vec3, lips: &LipsLook, edge: f32) -> f32 {
+        let loc = self.local(p);
+        let reach = self.half_width + lips.corner_extra_mm * MM + edge;
+        let u = loc.x / reach;
+        if u.abs() >= 1.0 {
+            return 0.0;
+        }
+        let taper = (1.0 - u * u).sqrt();
+        let up = self.upper_height.unwrap_or(lips.upper_height_mm * MM) * taper + edge;
+        let down = self.lower_height.unwrap_or(lips.lower_height_mm * MM) * taper + edge;
+        smoothstep(-down - edge, -down, loc.y) * (1.0 - smoothstep(up, up + edge, loc.y))
     }
 
     /// How much a skin point (rest position, baked ambient light) belongs to the inside of

@@ -116,11 +116,7 @@ impl PreparedHead {
                 material,
                 closed: closed[i] && p.material != Material::Hair,
                 fold_weight: if i == skin {
-                    fold_weights(
-                        &p.positions,
-                        &eyeballs,
-                        look.skin.folds.lid_clearance_mm * MM,
-                    )
+                    fold_weights(&p.positions, &eyeballs, mouth, look)
                 } else {
                     Vec::new()
                 },
@@ -325,20 +321,34 @@ pub(super) fn nearest(points: &[Vec3], q: Vec3) -> u32 {
     best.1
 }
 
-/// How much each skin vertex may fold: nothing within `clearance` of an eyeball's surface (the
-/// lids lie on the eyeballs and slide over them: closing, they are stretched, not folded, and
-/// a crease there would darken the closed eye), rising smoothly to full over as much again.
-fn fold_weights(positions: &[Vec3], eyeballs: &[(Vec3, f32)], clearance: f32) -> Vec<f32> {
+/// How much each skin vertex may fold: nothing within the look's `lid_clearance_mm` of an
+/// eyeball's surface (the lids lie on the eyeballs and slide over them: closing, they are
+/// stretched, not folded, and a crease there would darken the closed eye), rising smoothly to
+/// full over as much again; nothing on the red of the lips and inside the mouth (thin mucosa
+/// over the lips' ring muscle, which puckers in fine lines, not in folds, and whose opening
+/// the viewer reads speech from).
+fn fold_weights(
+    positions: &[Vec3],
+    eyeballs: &[(Vec3, f32)],
+    mouth: Option<MouthFrame>,
+    look: &Look,
+) -> Vec<f32> {
+    let clearance = look.skin.folds.lid_clearance_mm * MM;
+    let lip_edge = look.skin.lips.edge_mm * MM;
     positions
         .iter()
         .map(|p| {
-            eyeballs
+            let lids = eyeballs
                 .iter()
                 .map(|(c, r)| {
                     let gap = (*p - *c).length() - r;
                     crate::curves::smoothstep(clearance, 2.0 * clearance, gap)
                 })
-                .fold(1.0, f32::min)
+                .fold(1.0, f32::min);
+            let lips = mouth
+                .map(|m| 1.0 - m.red_lip_weight(*p, &look.skin.lips, lip_edge))
+                .unwrap_or(1.0);
+            lids * lips
         })
         .collect()
 }
