@@ -191,9 +191,13 @@ impl MouthRegion {
 
     /// How many pixels of the region are the dark inside of an open mouth: darker than a third
     /// of the region's bright skin (its 80th percentile of luma), so the measure does not
-    /// depend on the lighting's level. `rgba` is the frame, row by row.
+    /// depend on the lighting's level, and enclosed by the lips: dark pixels joined to the
+    /// region's left, right or bottom edge through other dark pixels lie outside the face (the
+    /// backdrop beside the chin, the shadow under it) and do not count. `rgba` is the frame,
+    /// row by row.
     pub fn open_pixels(&self, rgba: &[u8], width: u32) -> usize {
-        let mut luma = Vec::with_capacity(self.area() as usize);
+        let (w, h) = ((self.x1 - self.x0) as usize, (self.y1 - self.y0) as usize);
+        let mut luma = Vec::with_capacity(w * h);
         for y in self.y0..self.y1 {
             for x in self.x0..self.x1 {
                 let i = ((y * width + x) * 4) as usize;
@@ -208,7 +212,40 @@ impl MouthRegion {
         let mut sorted = luma.clone();
         sorted.sort_by(f64::total_cmp);
         let skin = sorted[(sorted.len() * 8 / 10).min(sorted.len() - 1)];
-        luma.iter().filter(|l| **l < skin / 3.0).count()
+        let dark: Vec<bool> = luma.iter().map(|l| *l < skin / 3.0).collect();
+        // Flood the dark pixels that touch the left, right or bottom edge.
+        let mut outside = vec![false; w * h];
+        let mut stack: Vec<(usize, usize)> = Vec::new();
+        for y in 0..h {
+            stack.push((0, y));
+            stack.push((w - 1, y));
+        }
+        for x in 0..w {
+            stack.push((x, h - 1));
+        }
+        while let Some((x, y)) = stack.pop() {
+            let k = y * w + x;
+            if !dark[k] || outside[k] {
+                continue;
+            }
+            outside[k] = true;
+            if x > 0 {
+                stack.push((x - 1, y));
+            }
+            if x + 1 < w {
+                stack.push((x + 1, y));
+            }
+            if y > 0 {
+                stack.push((x, y - 1));
+            }
+            if y + 1 < h {
+                stack.push((x, y + 1));
+            }
+        }
+        dark.iter()
+            .zip(&outside)
+            .filter(|(d, o)| **d && !**o)
+            .count()
     }
 }
 
