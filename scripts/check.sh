@@ -18,6 +18,8 @@ cargo clippy --no-default-features --all-targets --quiet -- -D warnings
 echo "== the library and program as dependents build them (no test fixtures): cargo clippy --lib --bins"
 cargo clippy --lib --bins --quiet -- -D warnings
 cargo clippy --no-default-features --lib --bins --quiet -- -D warnings
+echo "== the documentation's links: cargo doc --no-deps with -D warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
 echo "== without the app feature, no window or audio device crates"
 tree=$(cargo tree --no-default-features -e normal --prefix none)
 if grep -E "^(eframe|egui|egui-wgpu|rodio|rfd|cpal|winit) " <<<"$tree"; then

@@ -5,7 +5,7 @@
 //! within [`VOICING_SEARCH_MS`]. A boundary between two different broad classes otherwise (a
 //! nasal and a vowel, a voiced fricative and a vowel, a stop and what follows) moves towards
 //! the strongest spectral change near it: the peak of the cepstral distance between the frames
-//! 10 ms either side, weighted by a Gaussian of [`SPECTRAL_SIGMA_MS`] around where the path
+//! 10 ms either side, weighted by a Gaussian of `SPECTRAL_SIGMA_MS` around where the path
 //! put it. Boundaries inside a class (vowel to vowel, liquid to vowel) stay where the path put
 //! them: the spectrum glides there and no peak is trustworthy.
 

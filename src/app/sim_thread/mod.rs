@@ -27,9 +27,9 @@
 //!   of its step): step n runs at n·dt and gives the face for (n + 1)·dt, so the window,
 //!   which draws at its clock's now, finds states on both sides of now
 //!   ([`Published::interpolate`]) and shows the face of now, with no interpolation delay.
-//! - Breathing ([`SimCommand::Breathing`]): a [`LiveBreathing`] cycle at the activation of the
+//! - Breathing ([`SimCommand::Breathing`]): a [`LiveBreathing`](crate::emotion::bodily::LiveBreathing) cycle at the activation of the
 //!   emotion shown ([`SimThread::set_activation`]), in-breaths only in the pauses of speech,
-//!   added on top of the face's controls by [`BreathingRules::apply`].
+//!   added on top of the face's controls by [`BreathingRules::apply`](crate::emotion::bodily::BreathingRules::apply).
 //! - Every wake-up publishes a [`Published`] value: the last two states with their times, and
 //!   the schedule's statistics. [`Published::interpolate`] gives the state to draw at a given
 //!   time, between the two.

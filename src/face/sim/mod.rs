@@ -58,7 +58,7 @@
 //! # Speed
 //!
 //! Almost all of a step is the springs' part of the Jacobi sweeps (about 50 000 spring ends
-//! per substep). Each node's springs are packed four at a time ([`setup`]'s spring quads) and
+//! per substep). Each node's springs are packed four at a time (`setup`'s spring quads) and
 //! evaluated as the lanes of one SIMD vector, without branches (the biphasic law is a lane
 //! select); the predictions are kept padded to four floats so that the other ends are
 //! gathered with aligned loads. Everything else a node's solve reads this step sits in one

@@ -142,7 +142,7 @@ impl PreparedHead {
         })
     }
 
-    /// Number of skin vertices a [`FrameState`] must give (or none, for the rest pose).
+    /// Number of skin vertices a [`FrameState`](crate::render::FrameState) must give (or none, for the rest pose).
     pub fn skin_vertex_count(&self) -> usize {
         self.parts[self.skin].mesh.positions.len()
     }
