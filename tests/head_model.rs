@@ -261,12 +261,42 @@ fn teeth_and_tongue_are_inside_the_mouth() {
     {
         assert!(enclosed(*p) && !inside_skin(*p), "lower tooth at {p}");
     }
-    // The teeth meet near the lips' line and the upper ones are in front (overjet).
+    // The upper incisors reach 2-4 mm below the line where the closed lips meet, behind the
+    // lower lip (so a parted or opened mouth shows them), over the lower ones (overbite) and in
+    // front of them (overjet, 1.5 mm or more); the tongue's tip rests below the lower incisors'
+    // edges.
     let lip = lm("upper_lip_mid");
-    assert!(mm((upper_edge - lip.y).abs()) < 5.0);
-    let front =
-        |m: &talking_head::face::TriMesh| m.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
-    assert!(front(&h.teeth_upper.mesh) >= front(&h.teeth_lower.mesh));
+    let below = mm(lip.y - upper_edge);
+    assert!(
+        (2.0..4.0).contains(&below),
+        "upper incisors {below:.1} mm below the lips' line"
+    );
+    assert!(upper_edge < lower_edge, "overbite");
+    // Front of each row within 1 mm of its biting edge.
+    let front = |m: &talking_head::face::TriMesh, near: &dyn Fn(f32) -> bool| {
+        m.positions
+            .iter()
+            .filter(|p| near(p.y))
+            .map(|p| p.z)
+            .fold(f32::MIN, f32::max)
+    };
+    let overjet = mm(front(&h.teeth_upper.mesh, &|y| y < upper_edge + 0.001)
+        - front(&h.teeth_lower.mesh, &|y| y > lower_edge - 0.001));
+    assert!(overjet >= 1.5, "overjet {overjet:.1} mm");
+    let tip_top = h
+        .tongue
+        .mesh
+        .positions
+        .iter()
+        .zip(&h.tongue.along)
+        .filter(|(_, &a)| a > 0.9)
+        .map(|(p, _)| p.y)
+        .fold(f32::NEG_INFINITY, f32::max);
+    assert!(
+        tip_top < lower_edge,
+        "the tongue's tip {:.1} mm above the lower incisors",
+        mm(tip_top - lower_edge)
+    );
 }
 
 #[test]

@@ -35,10 +35,24 @@ What the import does, in order (the numbers are hm08 facts, checked on renders):
    Eye UVs are azimuthal about the gaze axis (+Z): (u, v) = (0.5 + 0.5 (a/pi) cos(phi),
    0.5 - 0.5 (a/pi) sin(phi)), a the angle from the gaze axis, phi the angle about it from +X
    toward +Y. The pupil is at the centre of the texture and the back of the eye on its rim.
-5. Gives the teeth helpers (open bands) a thickness of 1.5 mm so that they are closed shells.
-   The tongue is kept as it is. The eyelash helpers (strips standing off the lid margins) are
-   kept as cards with their own texture coordinates: u along the lid from the inner corner (0)
-   to the outer corner (1), v from the root (0) to the tips (1), for a strand texture.
+5. Gives the teeth helpers (open bands) a thickness of 1.5 mm so that they are closed shells with
+   sharp creases (the biting edge, where the band folds over, and the shell's rim), and seats
+   the teeth and the tongue as in a typical mouth. hm08's upper incisors end level with the line
+   where the lips meet and bite edge to edge on the lower ones, and the tongue's tip stands
+   above the lower incisors' edges, so a parted or opened mouth shows lips, tongue and hardly
+   any teeth. The upper front teeth move down 3 mm (their edges about 3 mm below the lips'
+   meeting line, the lower lip covering them when the mouth is closed, so that a relaxed open
+   mouth shows 2-3 mm of them) and tilt forward about the top of the band until their edges are
+   2 mm further forward (hm08's lean back; an overjet of about 2 mm, the upper incisors in
+   front of the lower, without moving the lower teeth or the front of the upper row's gum,
+   which the lips rest on), easing to no change 20 mm from the midline (a smile arc, and the
+   side teeth stay clear of the flesh at the mouth corners); the tongue turns down about
+   its root until its tip is 6 mm lower and sinks 1.5 mm, resting behind and below the lower
+   incisors' edges. The alveolar ridge is found from the teeth as hm08 places them (the ridge is
+   bone; only the crowns are reseated). The eyelash helpers (strips standing off the lid
+   margins) are kept as cards with their own texture coordinates: u along the lid from the inner
+   corner (0) to the outer corner (1), v from the root (0) to the tips (1), for a strand
+   texture.
 6. Finds the landmarks by the rules in `find_landmarks` below (joint cubes, extreme points on
    the midline profile, and rays cast at the face from fixed offsets to the eye centres).
 """
@@ -54,6 +68,18 @@ import sys
 # Neck cut, in the OBJ's units (decimetres).
 CUT_Y_DM = 5.9
 MM = 0.001  # metres per millimetre
+
+# Seating of the teeth and tongue (step 5 of the docstring), in metres.
+UPPER_TEETH_DOWN = 3.0 * MM
+UPPER_TEETH_FULL_X = 8.0 * MM
+UPPER_TEETH_NONE_X = 20.0 * MM
+UPPER_TEETH_FORWARD = 2.0 * MM
+UPPER_TEETH_FORWARD_FULL_X = 6.0 * MM
+UPPER_TEETH_FORWARD_NONE_X = 12.0 * MM
+TONGUE_TIP_DOWN = 6.0 * MM
+TONGUE_DOWN = 1.5 * MM
+# Faces around a vertex of the teeth that differ by more than this get their own normals.
+TEETH_CREASE_DEG = 60.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -445,8 +471,59 @@ def uv_sphere(centre, radius, rings=24, segments=32):
     return pos, uvs, [[(v, v) for v in f] for f in faces]
 
 
+def face_normal(positions, f):
+    """A polygon's unit normal (Newell's method)."""
+    n = [0.0, 0.0, 0.0]
+    for k in range(len(f)):
+        a, b = positions[f[k][0]], positions[f[(k + 1) % len(f)][0]]
+        n[0] += (a[1] - b[1]) * (a[2] + b[2])
+        n[1] += (a[2] - b[2]) * (a[0] + b[0])
+        n[2] += (a[0] - b[0]) * (a[1] + b[1])
+    return normalize(tuple(n))
+
+
+def split_creases(positions, faces, crease_deg):
+    """Splits every vertex whose faces meet at a crease sharper than `crease_deg`: the faces
+    around it fall into groups (joined while their normals differ by less), and each group
+    gets its own copy of the vertex, so smooth normals stop at the crease. Returns new
+    positions (a dict) and faces."""
+    limit = math.cos(math.radians(crease_deg))
+    normals = [face_normal(positions, f) for f in faces]
+    around = {}
+    for i, f in enumerate(faces):
+        for v, _ in f:
+            around.setdefault(v, []).append(i)
+    pos, copy_of = {}, {}
+    next_id = 0
+    for v in sorted(around):
+        group = {i: i for i in around[v]}
+
+        def root(i):
+            while group[i] != i:
+                i = group[i]
+            return i
+
+        fs = around[v]
+        for a in range(len(fs)):
+            for b in range(a + 1, len(fs)):
+                if dot(normals[fs[a]], normals[fs[b]]) > limit:
+                    group[root(fs[a])] = root(fs[b])
+        ids = {}
+        for i in fs:
+            r = root(i)
+            if r not in ids:
+                ids[r] = next_id
+                pos[next_id] = positions[v]
+                next_id += 1
+            copy_of[(i, v)] = ids[r]
+    out = [[(copy_of[(i, v)], t) for v, t in f] for i, f in enumerate(faces)]
+    return pos, out
+
+
 def solidify(positions, uvs, faces, thickness):
-    """Turns an open band into a closed shell `thickness` thick (offset against the normals)."""
+    """Turns an open band into a closed shell `thickness` thick (offset against the normals).
+    Returns the shell's positions and faces: the band, its offset copy, then the rim that
+    stitches them."""
     tris = Mesh("", positions, uvs, faces).triangles()
     normals = vertex_normals(positions, tris)
     verts = sorted({v for f in faces for v, _ in f})
@@ -472,6 +549,38 @@ def solidify(positions, uvs, faces, thickness):
             (a, b) = uses[0]
             out.append([b, a, (inner[a[0]], a[1]), (inner[b[0]], b[1])])
     return pos, out
+
+
+def ease_out(x, full, none):
+    """1 up to `full`, easing (smoothstep) to 0 at `none`."""
+    t = min(max((x - full) / (none - full), 0.0), 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+def seat_teeth_and_tongue(p, obj, tongue_root):
+    """Moves the teeth and the tongue (vertices of `p`, in place) as step 5 describes."""
+    upper = obj.group_vertices("helper-upper-teeth")
+    top = max(p[v][1] for v in upper)
+    edge = min(p[v][1] for v in upper)
+    for v in upper:
+        # Fully at the incisors, easing out toward the canines (a smile arc: the front teeth
+        # reach lowest), so the side teeth stay clear of the mouth corners' flesh. The crowns
+        # tilt forward about the top of the band (hm08's lean back), their edges most.
+        down = UPPER_TEETH_DOWN * ease_out(abs(p[v][0]), UPPER_TEETH_FULL_X, UPPER_TEETH_NONE_X)
+        forward = UPPER_TEETH_FORWARD * ease_out(abs(p[v][0]), UPPER_TEETH_FORWARD_FULL_X, UPPER_TEETH_FORWARD_NONE_X)
+        tilt = (top - p[v][1]) / (top - edge)
+        p[v] = (p[v][0], p[v][1] - down, p[v][2] + forward * tilt)
+    tongue = obj.group_vertices("helper-tongue")
+    tip = max(tongue, key=lambda v: p[v][2])
+    reach = length(sub(p[tip], tongue_root))
+    angle = math.asin(min(TONGUE_TIP_DOWN / reach, 1.0))
+    c, s = math.cos(angle), math.sin(angle)
+    for v in tongue:
+        y, z = p[v][1] - tongue_root[1], p[v][2] - tongue_root[2]
+        # About the x axis through the root, the front (+z) turning down (-y).
+        p[v] = (p[v][0], tongue_root[1] + c * y - s * z - TONGUE_DOWN, tongue_root[2] + s * y + c * z)
+    teeth_edge = min(p[v][1] for v in obj.group_vertices("helper-upper-teeth"))
+    print(f"teeth: upper edge at {teeth_edge / MM:.1f} mm; tongue turned {math.degrees(angle):.2f} degrees")
 
 
 def lash_card_uvs(p, faces, eye_centre, first_uv):
@@ -811,10 +920,21 @@ def main():
     skin_tris = skin.triangles()
     skin_normals = vertex_normals(p, skin_tris)
 
-    # Teeth, tongue, lashes.
+    # Teeth, tongue, lashes. The ridge behind the upper incisors is found from hm08's teeth,
+    # before they are reseated.
+    incisor = (
+        max(p[v][1] for v in obj.group_vertices("helper-upper-teeth")),
+        max(p[v][2] for v in obj.group_vertices("helper-upper-teeth")),
+    )
+    tongue_root = to_head(obj.cube_centre("joint-tongue-1"))
+    seat_teeth_and_tongue(p, obj, tongue_root)
     parts = {}
     for name, group in (("teeth_upper", "helper-upper-teeth"), ("teeth_lower", "helper-lower-teeth")):
         pos, faces = solidify(p, obj.vt, obj.groups[group], 1.5 * MM)
+        # The band folds over at the biting edge (front and back of the teeth meet there)
+        # and the shell has a rim: smooth normals across those creases would point the edge
+        # down and back and leave the visible part of the teeth dark.
+        pos, faces = split_creases(pos, faces, TEETH_CREASE_DEG)
         parts[name] = Mesh(name, pos, obj.vt, faces)
     parts["tongue"] = Mesh("tongue", p, obj.vt, obj.groups["helper-tongue"])
     for side in ("l", "r"):
@@ -829,11 +949,8 @@ def main():
     tongue_verts = obj.group_vertices("helper-tongue")
     joints = {
         "tongue": (p, tongue_verts),
-        "tongue_root": to_head(obj.cube_centre("joint-tongue-1")),
-        "incisor": (
-            max(p[v][1] for v in obj.group_vertices("helper-upper-teeth")),
-            max(p[v][2] for v in obj.group_vertices("helper-upper-teeth")),
-        ),
+        "tongue_root": tongue_root,
+        "incisor": incisor,
     }
     lm = find_landmarks(p, adj, head_vertices, skin_tris, skin_normals, eyes, (upper_mid, lower_mid, corner_l), joints)
 
@@ -852,8 +969,9 @@ def main():
     for name in ("teeth_upper", "teeth_lower", "tongue", "eyelashes_l", "eyelashes_r"):
         mesh = parts[name]
         normals = vertex_normals(mesh.p, mesh.triangles())
-        pos, nor, uv, idx, first, _ = render_vertices(mesh, normals)
-        glb.add_mesh(name, pos, nor, uv, idx)
+        pos, nor, uv, idx, first, weld = render_vertices(mesh, normals)
+        # The teeth's crease copies keep their own normals (see split_creases).
+        glb.add_mesh(name, pos, nor, uv, idx, weld if name.startswith("teeth") else None)
         render_index[name] = first
 
     os.makedirs(args.out, exist_ok=True)

@@ -53,6 +53,11 @@ pub struct RigidPart {
     pub mesh: TriMesh,
     /// The bone it moves with.
     pub bone: Bone,
+    /// The asset's `_WELD` ids, one per vertex, where it has them: copies of a point with
+    /// different ids keep their own normals (a crease such as the teeth's biting edge). Empty:
+    /// vertices at the same place share their normals.
+    #[serde(default)]
+    pub weld: Vec<u32>,
 }
 
 /// The tongue: carried by the mandible, and bent by the tongue controls.
@@ -229,11 +234,13 @@ impl HeadModel {
                 name: "teeth_upper".into(),
                 mesh: asset_mesh(&asset, "teeth_upper")?,
                 bone: Bone::Skull,
+                weld: asset.welds.get("teeth_upper").cloned().unwrap_or_default(),
             },
             teeth_lower: RigidPart {
                 name: "teeth_lower".into(),
                 mesh: asset_mesh(&asset, "teeth_lower")?,
                 bone: Bone::Mandible,
+                weld: asset.welds.get("teeth_lower").cloned().unwrap_or_default(),
             },
             skin,
             regions,

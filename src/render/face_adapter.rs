@@ -52,18 +52,17 @@ pub fn head_mesh(model: &HeadModel) -> HeadMesh {
         p.pivot = Some(eye.centre);
         parts.push(p);
     }
-    parts.push(part(
-        "teeth_upper",
-        &model.teeth_upper.mesh,
-        Material::Teeth,
-        Attachment::Head,
-    ));
-    parts.push(part(
-        "teeth_lower",
-        &model.teeth_lower.mesh,
-        Material::Teeth,
-        Attachment::Jaw,
-    ));
+    for (teeth, attachment) in [
+        (&model.teeth_upper, Attachment::Head),
+        (&model.teeth_lower, Attachment::Jaw),
+    ] {
+        let mut p = part(&teeth.name, &teeth.mesh, Material::Teeth, attachment);
+        // The asset's ids keep the biting edge a crease.
+        if teeth.weld.len() == p.positions.len() {
+            p.weld = teeth.weld.clone();
+        }
+        parts.push(p);
+    }
     parts.push(part(
         "tongue",
         &model.tongue.mesh,
