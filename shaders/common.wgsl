@@ -281,38 +281,33 @@ fn value_noise(p: vec3<f32>) -> f32 {
 // screen-space derivatives (Mikkelsen's surface gradient, 2010): one noise lookup per pixel
 // instead of four. Must be called in uniform control flow.
 fn bumped(n: vec3<f32>, world_pos: vec3<f32>, height: f32) -> vec3<f32> {
-    let dpx = dpdx(world_pos);
-    let dpy = dpdy(world_pos);
-    let dhx = dpdx(height);
-    let dhy = dpdy(height);
-    let r1 = cross(dpy, n);
-    let r2 = cross(n, dpx);
-    let det = dot(dpx, r1);
-    if (abs(det) < 1e-20) {
-        return n;
-    }
-    let surface_grad = sign(det) * (dhx * r1 + dhy * r2);
-    return normalize(abs(det) * n - surface_grad);
+    return normalize(n - surface_slope(n, world_pos, height));
 }
 
 // As `bumped`, with the normal tilted by at most the angle whose tangent is `steepest`.
 fn bumped_within(n: vec3<f32>, world_pos: vec3<f32>, height: f32, steepest: f32) -> vec3<f32> {
-    let dpx = dpdx(world_pos);
-    let dpy = dpdy(world_pos);
-    let dhx = dpdx(height);
-    let dhy = dpdy(height);
-    let r1 = cross(dpy, n);
-    let r2 = cross(n, dpx);
-    let det = dot(dpx, r1);
-    if (abs(det) < 1e-20) {
-        return n;
-    }
-    var slope = sign(det) * (dhx * r1 + dhy * r2) / abs(det);
+    var slope = surface_slope(n, world_pos, height);
     let l = length(slope);
     if (l > steepest) {
         slope = slope * (steepest / l);
     }
     return normalize(n - slope);
+}
+
+// The slope of a height field over the surface (its gradient along the surface, from the
+// screen-space derivatives of position and height), zero where the surface is seen edge-on.
+fn surface_slope(n: vec3<f32>, world_pos: vec3<f32>, height: f32) -> vec3<f32> {
+    let dpx = dpdx(world_pos);
+    let dpy = dpdy(world_pos);
+    let dhx = dpdx(height);
+    let dhy = dpdy(height);
+    let r1 = cross(dpy, n);
+    let r2 = cross(n, dpx);
+    let det = dot(dpx, r1);
+    if (abs(det) < 1e-20) {
+        return vec3<f32>(0.0);
+    }
+    return sign(det) * (dhx * r1 + dhy * r2) / abs(det);
 }
 
 fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
