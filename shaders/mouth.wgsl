@@ -1,7 +1,11 @@
 // Teeth and tongue: enamel (ivory, slightly translucent at the edges, glossy) and the tongue
 // (pink, wet, papillae bumps, subsurface). Both darken with depth inside the mouth.
 //
-// Part parameters: p1.x bump depth (m), p1.y bump cells per metre.
+// Part parameters: p1.x bump depth (m), p1.y bump cells per metre. The teeth's block also
+// holds (see `teeth_block` in src/render/draw/prepared.rs) p0: the biting edge's height at
+// rest, the row (+1 upper, -1 lower), the crown height and the gaps' half-width; p1.z the light
+// left in a gap, p1.w the translucent edge's height; p2, p3 the gaps' distances from the
+// midline; p4 the gum colour; scatter the translucent edge's colour.
 
 fn lit_surface(in: SurfaceOut, n: vec3<f32>, albedo: vec3<f32>, scatter_amount: f32) -> vec3<f32> {
     let v = normalize(g.camera_pos.xyz - in.world_pos);
@@ -35,9 +39,23 @@ fn fs_teeth(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) 
     if (PORES) {
         n = bumped(n, in.world_pos, (value_noise(in.rest * part.p1.y) - 0.5) * part.p1.x);
     }
-    // Enamel is a little greyer and more translucent toward the biting edge and between teeth.
+    // Enamel is a little greyer and more translucent toward the biting edge and between teeth;
+    // above the crowns (below them on the lower row) is the gum.
     let mottle = value_noise(in.rest * 900.0);
-    let albedo = part.albedo.rgb * (0.9 + 0.12 * mottle);
+    var albedo = part.albedo.rgb * (0.9 + 0.12 * mottle);
+    let from_edge = (in.rest.y - part.p0.x) * part.p0.y;
+    let edge = 1.0 - smoothstep(0.0, part.p1.w, from_edge);
+    albedo = mix(albedo, part.scatter.rgb, 0.6 * edge);
+    let ax = abs(in.rest.x);
+    var gap = 1.0;
+    for (var k = 0; k < 4; k = k + 1) {
+        gap = min(gap, min(abs(ax - part.p2[k]), abs(ax - part.p3[k])) / part.p0.w);
+    }
+    // The gaps are open at the biting edge and close toward the gum.
+    let shade = mix(part.p1.z, 1.0, smoothstep(0.0, 1.0, gap));
+    albedo = albedo * mix(shade, 1.0, 0.5 * smoothstep(0.3, 1.0, from_edge / part.p0.z));
+    let gum = smoothstep(part.p0.z - 0.6 * part.p1.w, part.p0.z + 0.6 * part.p1.w, from_edge);
+    albedo = mix(albedo, part.p4.rgb, gum);
     return finish(lit_surface(in, n, albedo, 0.4));
 }
 

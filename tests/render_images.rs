@@ -979,6 +979,65 @@ fn an_open_mouth_shows_teeth_and_tongue_in_their_own_materials() {
 }
 
 #[test]
+fn the_open_and_smiling_basics_show_their_upper_teeth_lit() {
+    // The settled basics as a user sees them (512×512, front): where the mouth opens (surprise,
+    // fear) or the upper lip rises (joy, disgust) the upper teeth show, lit like the face and
+    // not lost in the dark of the mouth; the closed neutral mouth shows none. The teeth's
+    // pixels are those that change when only their colour in the look changes.
+    let f = fixture();
+    let gpu = f.gpu.clone();
+    let look = f.look.clone();
+    let head = f.head.clone();
+    let cam = f.camera(CameraPreset::Front);
+    drop(f);
+    let mut green = look.clone();
+    green.teeth.color_srgb = [0.1, 0.9, 0.1];
+    let (mut plain, _) = Renderer::offscreen(&gpu, look, &head).expect("renderer");
+    let (mut marked, _) = Renderer::offscreen(&gpu, green, &head).expect("renderer");
+    let mut target = OffscreenTarget::new(&gpu.device, 512, 512).expect("target");
+    let luma = |p: &image::Rgba<u8>| {
+        0.2126 * p.0[0] as f64 + 0.7152 * p.0[1] as f64 + 0.0722 * p.0[2] as f64
+    };
+    for (emotion, least) in [
+        ("neutral", 0),
+        ("surprise", 120),
+        ("fear", 80),
+        ("joy", 120),
+        ("disgust", 80),
+    ] {
+        let frame = settled(emotion);
+        let view = View::new(cam);
+        let a = plain
+            .render_image(&gpu, &mut target, &frame, &view)
+            .expect("render");
+        let b = marked
+            .render_image(&gpu, &mut target, &frame, &view)
+            .expect("render");
+        let teeth: Vec<f64> = a
+            .pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| q.0[1] as i32 > p.0[1] as i32 + 12)
+            .map(|(p, _)| luma(p))
+            .collect();
+        let lit = teeth.iter().filter(|&&l| l > 120.0).count();
+        let mean = teeth.iter().sum::<f64>() / teeth.len().max(1) as f64;
+        eprintln!(
+            "{emotion}: {} teeth pixels, {lit} of them lit (luma > 120), mean luma {mean:.0}",
+            teeth.len()
+        );
+        if least == 0 {
+            assert!(teeth.len() < 10, "{emotion}: {} teeth pixels", teeth.len());
+        } else {
+            assert!(
+                lit >= least,
+                "{emotion}: {lit} lit teeth pixels of {}, want {least}",
+                teeth.len()
+            );
+        }
+    }
+}
+
+#[test]
 fn the_inside_of_the_mouth_darkens_with_depth() {
     // Cut the lips and teeth away so the tongue is in view, as in a wide open mouth, and look
     // in from above: the tongue is darker than it would be outside, and darker still when it

@@ -39,8 +39,8 @@ pub struct Look {
     pub skin: SkinLook,
     /// Eyes.
     pub eyes: EyeLook,
-    /// Teeth.
-    pub teeth: SurfaceLook,
+    /// Teeth and gums.
+    pub teeth: TeethLook,
     /// Tongue.
     pub tongue: SurfaceLook,
     /// Eyelashes and eyebrow meshes.
@@ -403,6 +403,52 @@ pub struct SurfaceLook {
     pub specular: f32,
     /// Wrap-around of the diffuse light.
     pub wrap: f32,
+}
+
+/// Teeth: enamel, the gum above the crowns, the gaps between the teeth and the translucent
+/// biting edge. Heights are measured from each row's biting edge at the midline, positions
+/// across the face (`x`) from the midline.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeethLook {
+    /// Enamel colour.
+    pub color_srgb: [f32; 3],
+    /// Roughness.
+    pub roughness: f32,
+    /// Reflectance at normal incidence.
+    pub specular: f32,
+    /// Wrap-around of the diffuse light.
+    pub wrap: f32,
+    /// Gum colour.
+    pub gum_srgb: [f32; 3],
+    /// Crown heights of the upper and lower front teeth: the gum begins this far from the
+    /// biting edge.
+    pub crown_mm: [f32; 2],
+    /// Where one tooth ends and the next begins, upper and lower row: distances from the
+    /// midline across the face (at most 8 each).
+    pub upper_gaps_mm: Vec<f32>,
+    /// As `upper_gaps_mm`, for the lower row.
+    pub lower_gaps_mm: Vec<f32>,
+    /// Half the width of a gap between two teeth.
+    pub gap_mm: f32,
+    /// Light left in the middle of a gap (fraction).
+    pub gap_shade: f32,
+    /// The biting edge is translucent over this height: it greys toward `edge_srgb`.
+    pub edge_mm: f32,
+    /// Colour of the translucent edge.
+    pub edge_srgb: [f32; 3],
+}
+
+impl TeethLook {
+    /// Its surface part (the enamel).
+    pub fn surface(&self) -> SurfaceLook {
+        SurfaceLook {
+            color_srgb: self.color_srgb,
+            roughness: self.roughness,
+            specular: self.specular,
+            wrap: self.wrap,
+        }
+    }
 }
 
 /// Eyelash and eyebrow cards.

@@ -5,7 +5,7 @@
 use super::{v4, PartRaw, VertexStatic, MM};
 use crate::render::bake::{bake_vertices, triangle_soup, BakeSettings, Bvh, VertexBake};
 use crate::render::folds::SkinStrain;
-use crate::render::look::{srgb_to_linear, Look, SurfaceLook};
+use crate::render::look::{srgb_to_linear, Look, SurfaceLook, TeethLook};
 use crate::render::normals::VertexNormals;
 use crate::render::scene::{Attachment, HeadMesh, Material, MeshPart};
 use crate::render::skin_texture::{bake_skin_textures, MouthFrame, SkinTextures};
@@ -402,6 +402,57 @@ fn surface_block(s: &SurfaceLook) -> PartRaw {
     }
 }
 
+/// The teeth's block: enamel, and where on this row the gum, the gaps and the biting edge are
+/// (the row is the upper one when it rides on the head, the lower one on the jaw).
+///
+/// p0: x the biting edge's height at rest (m), y +1 upper row (the gum above) or -1 lower,
+/// z the crown height (m), w the gap half-width (m); p1: bump depth and cells per metre, z gap
+/// shade, w edge height (m); p2, p3: the gaps' distances from the midline (m; unused slots far
+/// away); p4: the gum colour (linear), w the number of gaps.
+fn teeth_block(p: &MeshPart, t: &TeethLook) -> PartRaw {
+    let mut b = surface_block(&t.surface());
+    b.scatter = v4(srgb_to_linear(t.edge_srgb), 0.0);
+    let upper = p.attachment != Attachment::Jaw;
+    // The biting edge: the lowest point of the upper row near the midline, the highest of the
+    // lower row.
+    let near_mid = p
+        .positions
+        .iter()
+        .filter(|q| q.x.abs() < 4.0 * MM)
+        .map(|q| q.y);
+    let edge = if upper {
+        near_mid.fold(f32::INFINITY, f32::min)
+    } else {
+        near_mid.fold(f32::NEG_INFINITY, f32::max)
+    };
+    let edge = if edge.is_finite() { edge } else { 0.0 };
+    let (crown, gaps) = if upper {
+        (t.crown_mm[0], &t.upper_gaps_mm)
+    } else {
+        (t.crown_mm[1], &t.lower_gaps_mm)
+    };
+    b.p[0] = [
+        edge,
+        if upper { 1.0 } else { -1.0 },
+        crown * MM,
+        t.gap_mm * MM,
+    ];
+    b.p[1] = [
+        0.08 * 0.8 * MM,
+        1.0 / (0.8 * MM),
+        t.gap_shade,
+        t.edge_mm * MM,
+    ];
+    let mut slots = [1.0f32; 8];
+    for (slot, gap) in slots.iter_mut().zip(gaps) {
+        *slot = gap * MM;
+    }
+    b.p[2] = [slots[0], slots[1], slots[2], slots[3]];
+    b.p[3] = [slots[4], slots[5], slots[6], slots[7]];
+    b.p[4] = v4(srgb_to_linear(t.gum_srgb), gaps.len().min(8) as f32);
+    b
+}
+
 fn material_block(
     p: &MeshPart,
     eye: Option<(Vec3, f32)>,
@@ -468,12 +519,7 @@ fn material_block(
             b.p[4] = v4(srgb_to_linear(e.limbus_srgb), 1.0);
             b
         }
-        Material::Teeth => {
-            let mut b = surface_block(&look.teeth);
-            b.scatter = [0.9, 0.75, 0.55, 0.0];
-            b.p[1] = [0.08 * 0.8 * MM, 1.0 / (0.8 * MM), 0.0, 0.0];
-            b
-        }
+        Material::Teeth => teeth_block(p, &look.teeth),
         Material::Tongue => {
             let mut b = surface_block(&look.tongue);
             b.scatter = [0.9, 0.3, 0.25, 0.0];
