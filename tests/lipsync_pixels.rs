@@ -1,8 +1,10 @@
 //! Lip sync as the viewer sees it, end to end on pixels: `talking-head record` renders a short
 //! clip offscreen at a small size (numbered PNG frames and the WAV the video would carry);
 //! the mouth's place in the frame comes from the head's landmarks projected by the camera;
-//! every frame's dark open-mouth pixels there, cross-correlated with the sound's RMS envelope
-//! (20 ms windows, 5 ms hops), line up within ±20 ms with a correlation of at least 0.3.
+//! every frame's open-mouth pixels there (the dark inside and the teeth), cross-correlated
+//! with the sound's RMS envelope (20 ms windows, 5 ms hops), line up within ±20 ms (a lag that
+//! fits as well as the best, within `R_RESOLUTION` of its correlation, lies inside) with a
+//! correlation of at least 0.3.
 //! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
 
 mod common;
@@ -87,15 +89,17 @@ fn check(cases: &[(&str, Vec<&str>)]) {
         );
         let sync = track.sync();
         eprintln!(
-            "{name}: {} frames, open-mouth pixels {rest}..{widest}; lag {:+.0} ms, r {:.2}",
+            "{name}: {} frames, open-mouth pixels {rest}..{widest}; lag {:+.0} ms (as good {:+.0}..{:+.0}), r {:.3}",
             track.open.len(),
             sync.lag_ms,
+            sync.near_ms.0,
+            sync.near_ms.1,
             sync.r
         );
-        if sync.lag_ms.abs() > 20.0 || sync.r < 0.3 {
+        if !sync.within(20.0) || sync.r < 0.3 {
             failures.push(format!(
-                "{name}: the mouth in the pixels is {:+.0} ms off the sound (r {:.2})",
-                sync.lag_ms, sync.r
+                "{name}: the mouth in the pixels is {:+.0} ms off the sound (as good {:+.0}..{:+.0}, r {:.3})",
+                sync.lag_ms, sync.near_ms.0, sync.near_ms.1, sync.r
             ));
         }
     }

@@ -6,10 +6,11 @@
 //! - [`rms_envelope`]: the sound's envelope on the 5 ms grid.
 //! - [`on_grid`]: a mouth track (values at their own times: a simulated state's time, a video
 //!   frame's time stamp) linearly interpolated onto it.
-//! - [`best_lag`]: the lag and the correlation.
+//! - [`best_lag`]: the lag and the correlation, and the lags that fit as well within the
+//!   measure's resolution ([`Sync::within`]).
 //! - [`MouthRegion`]: where the mouth is in a rendered frame, from the head's landmarks
-//!   projected by the camera, and how many of its pixels are the dark inside of an open
-//!   mouth ([`MouthRegion::open_pixels`]).
+//!   projected by the camera, and how many of its pixels show the open mouth, its dark
+//!   inside and the teeth ([`MouthRegion::open_pixels`]).
 //! - [`pixel_track`]: a recorded folder (numbered PNG frames and `audio.wav`, as
 //!   `talking-head record` writes it) measured: the open-mouth pixels of every frame at its
 //!   time, and the audio.
@@ -19,6 +20,10 @@
 use std::path::Path;
 use talking_head::face::HeadModel;
 use talking_head::render::{face_adapter, Camera, CameraPreset, Look};
+
+/// Skin and lips have less green than this share of their red (the lit skin about 0.75, the
+/// lips less); the enamel of the teeth has more.
+pub const SKIN_GREEN_OF_RED: f64 = 0.85;
 
 /// Hop of the envelope and of every track compared with it, ms.
 pub const HOP_MS: f64 = 5.0;
@@ -76,6 +81,23 @@ pub struct Sync {
     pub lag_ms: f64,
     /// The correlation there (Pearson, over the overlap).
     pub r: f64,
+    /// The lags around the best one whose correlation is within `R_RESOLUTION` of it, ms
+    /// (first, last): the smooth tracks make the peak broad, and lags this close are not told
+    /// apart by the measure.
+    pub near_ms: (f64, f64),
+}
+
+/// Correlations closer than this are the same fit: a peak's neighbours 5 ms away differ by
+/// about 0.001-0.01 in these measures, while the correlation of a few seconds of speech is
+/// uncertain by far more.
+pub const R_RESOLUTION: f64 = 0.005;
+
+impl Sync {
+    /// Whether the mouth meets the sound within `ms`: some lag that fits as well as the best
+    /// (see [`Sync::near_ms`]) lies within ±`ms`.
+    pub fn within(&self, ms: f64) -> bool {
+        self.near_ms.0 <= ms && self.near_ms.1 >= -ms
+    }
 }
 
 fn standardised(v: &[f64]) -> Vec<f64> {
@@ -95,10 +117,7 @@ pub fn best_lag(envelope: &[f64], mouth: &[f64]) -> Sync {
     let e = standardised(&envelope[..n]);
     let m = standardised(&mouth[..n]);
     let max = (MAX_LAG_MS / HOP_MS) as i64;
-    let mut best = Sync {
-        lag_ms: 0.0,
-        r: f64::MIN,
-    };
+    let mut curve = Vec::with_capacity((2 * max + 1) as usize);
     for lag in -max..=max {
         let (mut sum, mut count) = (0.0, 0.0f64);
         for (k, x) in e.iter().enumerate() {
@@ -108,15 +127,26 @@ pub fn best_lag(envelope: &[f64], mouth: &[f64]) -> Sync {
                 count += 1.0;
             }
         }
-        let r = sum / count.max(1.0);
-        if r > best.r {
-            best = Sync {
-                lag_ms: lag as f64 * HOP_MS,
-                r,
-            };
-        }
+        curve.push(sum / count.max(1.0));
     }
-    best
+    let (at, r) = curve
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::MIN), |b, (i, r)| if r > b.1 { (i, r) } else { b });
+    let (mut lo, mut hi) = (at, at);
+    while lo > 0 && curve[lo - 1] >= r - R_RESOLUTION {
+        lo -= 1;
+    }
+    while hi + 1 < curve.len() && curve[hi + 1] >= r - R_RESOLUTION {
+        hi += 1;
+    }
+    let ms = |i: usize| (i as i64 - max) as f64 * HOP_MS;
+    Sync {
+        lag_ms: ms(at),
+        r,
+        near_ms: (ms(lo), ms(hi)),
+    }
 }
 
 /// The mouth's place in a rendered frame.
@@ -189,15 +219,17 @@ impl MouthRegion {
         (self.x1 - self.x0) * (self.y1 - self.y0)
     }
 
-    /// How many pixels of the region are the dark inside of an open mouth: darker than a third
-    /// of the region's bright skin (its 80th percentile of luma), so the measure does not
-    /// depend on the lighting's level, and enclosed by the lips: dark pixels joined to the
-    /// region's left, right or bottom edge through other dark pixels lie outside the face (the
-    /// backdrop beside the chin, the shadow under it) and do not count. `rgba` is the frame,
-    /// row by row.
+    /// How many pixels of the region show the open mouth, what a viewer sees between the lips:
+    /// its dark inside, darker than a third of the region's bright skin (its 80th percentile
+    /// of luma, so the measure does not depend on the lighting's level), and the teeth, which
+    /// are about as green as they are red where skin and lips are clearly redder (green below
+    /// `SKIN_GREEN_OF_RED` of red). Only what the lips enclose counts: such pixels joined to
+    /// the region's left, right or bottom edge through others lie outside the face (the
+    /// backdrop beside the chin, the shadow under it). `rgba` is the frame, row by row.
     pub fn open_pixels(&self, rgba: &[u8], width: u32) -> usize {
         let (w, h) = ((self.x1 - self.x0) as usize, (self.y1 - self.y0) as usize);
         let mut luma = Vec::with_capacity(w * h);
+        let mut pale = Vec::with_capacity(w * h);
         for y in self.y0..self.y1 {
             for x in self.x0..self.x1 {
                 let i = ((y * width + x) * 4) as usize;
@@ -207,12 +239,17 @@ impl MouthRegion {
                     f64::from(rgba[i + 2]),
                 );
                 luma.push(0.2126 * r + 0.7152 * g + 0.0722 * b);
+                pale.push(g >= SKIN_GREEN_OF_RED * r);
             }
         }
         let mut sorted = luma.clone();
         sorted.sort_by(f64::total_cmp);
         let skin = sorted[(sorted.len() * 8 / 10).min(sorted.len() - 1)];
-        let dark: Vec<bool> = luma.iter().map(|l| *l < skin / 3.0).collect();
+        let dark: Vec<bool> = luma
+            .iter()
+            .zip(&pale)
+            .map(|(l, p)| *l < skin / 3.0 || *p)
+            .collect();
         // Flood the dark pixels that touch the left, right or bottom edge.
         let mut outside = vec![false; w * h];
         let mut stack: Vec<(usize, usize)> = Vec::new();
