@@ -167,9 +167,15 @@ proptest! {
         let words = if which == 3 { "<t>Hello</t><t>there</t>" } else { "Hello there." };
         let input = format!("{head}{}{words}{}{tail}", open.repeat(depth), close.repeat(depth));
         let outcome = process(&input, format, &EmotionPoint::NEUTRAL, &voice());
-        // Levels besides the repeated one: `speak` (the text is no element), or MaryXML's
-        // `maryxml`, `p`, `s` and the words' `t`.
-        let total_depth = depth + if which == 3 { 4 } else { 1 };
+        // Levels besides the repeated one: `speak` or `emotionml` (the text is no element),
+        // and the `category` inside the innermost `emotion`; or MaryXML's `maryxml`, `p`, `s`
+        // and the words' `t`.
+        let total_depth = depth
+            + match which {
+                3 => 4,
+                2 if depth > 0 => 2,
+                _ => 1,
+            };
         if total_depth > talking_head::limits::MAX_NESTING_DEPTH {
             let e = outcome.expect_err("too deep").to_string();
             prop_assert!(e.contains("nested more than 256 deep"), "{}", e);
