@@ -1,8 +1,7 @@
 //! Lip sync on the simulated skin, as a user gets it: `animate --json` gives the face's
 //! time-line with the simulated `lip_gap_mm` of every state at its time, `say --wav` with the
 //! same arguments the sound it belongs to. The lip gap, cross-correlated with the sound's RMS
-//! envelope (20 ms windows, 5 ms hops), lines up within ±20 ms (some lag that fits as well as
-//! the best, within `R_RESOLUTION` of its correlation; ITU-R BT.1359: a sound ahead
+//! envelope (20 ms windows, 5 ms hops), lines up within ±20 ms (ITU-R BT.1359: a sound ahead
 //! of the picture is noticed from about 45 ms) with a correlation of at least 0.3, neutral and
 //! in sadness; in joy and at a fast rate the lag is in the window but the correlation is not
 //! there yet (an ignored test keeps that goal). Needs the Festvox voice `kal`
@@ -74,13 +73,13 @@ fn check(cases: &[(&str, Vec<&str>)]) {
     for (name, input) in cases {
         let (skin, control) = measure(input, name);
         eprintln!(
-            "{name}: lip gap lag {:+.0} ms (as good {:+.0}..{:+.0}), r {:.3} (the jaw_open control: {:+.0} ms, r {:.2})",
-            skin.lag_ms, skin.near_ms.0, skin.near_ms.1, skin.r, control.lag_ms, control.r
+            "{name}: lip gap lag {:+.0} ms, r {:.2} (the jaw_open control: {:+.0} ms, r {:.2})",
+            skin.lag_ms, skin.r, control.lag_ms, control.r
         );
-        if !skin.within(20.0) || skin.r < 0.3 {
+        if skin.lag_ms.abs() > 20.0 || skin.r < 0.3 {
             failures.push(format!(
-                "{name}: the lip gap is {:+.0} ms off the sound (as good {:+.0}..{:+.0}, r {:.3})",
-                skin.lag_ms, skin.near_ms.0, skin.near_ms.1, skin.r
+                "{name}: the lip gap is {:+.0} ms off the sound (r {:.2})",
+                skin.lag_ms, skin.r
             ));
         }
     }

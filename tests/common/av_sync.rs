@@ -6,8 +6,7 @@
 //! - [`rms_envelope`]: the sound's envelope on the 5 ms grid.
 //! - [`on_grid`]: a mouth track (values at their own times: a simulated state's time, a video
 //!   frame's time stamp) linearly interpolated onto it.
-//! - [`best_lag`]: the lag and the correlation, and the lags that fit as well within the
-//!   measure's resolution ([`Sync::within`]).
+//! - [`best_lag`]: the lag and the correlation.
 //! - [`MouthRegion`]: where the mouth is in a rendered frame, from the head's landmarks
 //!   projected by the camera, and how many of its pixels show the open mouth, its dark
 //!   inside and the teeth ([`MouthRegion::open_pixels`]).
@@ -81,23 +80,6 @@ pub struct Sync {
     pub lag_ms: f64,
     /// The correlation there (Pearson, over the overlap).
     pub r: f64,
-    /// The lags around the best one whose correlation is within `R_RESOLUTION` of it, ms
-    /// (first, last): the smooth tracks make the peak broad, and lags this close are not told
-    /// apart by the measure.
-    pub near_ms: (f64, f64),
-}
-
-/// Correlations closer than this are the same fit: a peak's neighbours 5 ms away differ by
-/// about 0.001-0.01 in these measures, while the correlation of a few seconds of speech is
-/// uncertain by far more.
-pub const R_RESOLUTION: f64 = 0.005;
-
-impl Sync {
-    /// Whether the mouth meets the sound within `ms`: some lag that fits as well as the best
-    /// (see [`Sync::near_ms`]) lies within ±`ms`.
-    pub fn within(&self, ms: f64) -> bool {
-        self.near_ms.0 <= ms && self.near_ms.1 >= -ms
-    }
 }
 
 fn standardised(v: &[f64]) -> Vec<f64> {
@@ -117,7 +99,10 @@ pub fn best_lag(envelope: &[f64], mouth: &[f64]) -> Sync {
     let e = standardised(&envelope[..n]);
     let m = standardised(&mouth[..n]);
     let max = (MAX_LAG_MS / HOP_MS) as i64;
-    let mut curve = Vec::with_capacity((2 * max + 1) as usize);
+    let mut best = Sync {
+        lag_ms: 0.0,
+        r: f64::MIN,
+    };
     for lag in -max..=max {
         let (mut sum, mut count) = (0.0, 0.0f64);
         for (k, x) in e.iter().enumerate() {
@@ -127,26 +112,15 @@ pub fn best_lag(envelope: &[f64], mouth: &[f64]) -> Sync {
                 count += 1.0;
             }
         }
-        curve.push(sum / count.max(1.0));
+        let r = sum / count.max(1.0);
+        if r > best.r {
+            best = Sync {
+                lag_ms: lag as f64 * HOP_MS,
+                r,
+            };
+        }
     }
-    let (at, r) = curve
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, f64::MIN), |b, (i, r)| if r > b.1 { (i, r) } else { b });
-    let (mut lo, mut hi) = (at, at);
-    while lo > 0 && curve[lo - 1] >= r - R_RESOLUTION {
-        lo -= 1;
-    }
-    while hi + 1 < curve.len() && curve[hi + 1] >= r - R_RESOLUTION {
-        hi += 1;
-    }
-    let ms = |i: usize| (i as i64 - max) as f64 * HOP_MS;
-    Sync {
-        lag_ms: ms(at),
-        r,
-        near_ms: (ms(lo), ms(hi)),
-    }
+    best
 }
 
 /// The mouth's place in a rendered frame.
