@@ -215,15 +215,17 @@ fn teeth_and_tongue_are_inside_the_mouth() {
     };
     // The tongue's front two thirds and the teeth's crowns (9 mm from their edges): enclosed
     // by the head, in the mouth's cavity rather than in the flesh.
-    let tongue: Vec<Vec3> = h
-        .tongue
-        .mesh
-        .positions
-        .iter()
-        .zip(&h.tongue.along)
-        .filter(|(_, &a)| a > 0.33)
-        .map(|(p, _)| *p)
-        .collect();
+    // The tongue's points farther than `a` along it from its root toward its tip.
+    let tongue_beyond = |a: f32| {
+        h.tongue
+            .mesh
+            .positions
+            .iter()
+            .zip(&h.tongue.along)
+            .filter(move |(_, &along)| along > a)
+            .map(|(p, _)| *p)
+    };
+    let tongue: Vec<Vec3> = tongue_beyond(0.33).collect();
     assert!(tongue.len() > 50);
     for p in &tongue {
         assert!(enclosed(*p) && !inside_skin(*p), "tongue at {p}");
@@ -283,14 +285,8 @@ fn teeth_and_tongue_are_inside_the_mouth() {
     let overjet = mm(front(&h.teeth_upper.mesh, &|y| y < upper_edge + 0.001)
         - front(&h.teeth_lower.mesh, &|y| y > lower_edge - 0.001));
     assert!(overjet >= 1.5, "overjet {overjet:.1} mm");
-    let tip_top = h
-        .tongue
-        .mesh
-        .positions
-        .iter()
-        .zip(&h.tongue.along)
-        .filter(|(_, &a)| a > 0.9)
-        .map(|(p, _)| p.y)
+    let tip_top = tongue_beyond(0.9)
+        .map(|p| p.y)
         .fold(f32::NEG_INFINITY, f32::max);
     assert!(
         tip_top < lower_edge,

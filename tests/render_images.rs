@@ -100,6 +100,13 @@ fn fixture() -> MutexGuard<'static, Fixture> {
         .unwrap_or_else(|p| p.into_inner())
 }
 
+/// The shared device, look and real head, for a test that builds renderers of its own (the
+/// shared renderer is let go at once, so other tests are not held up).
+fn real_head_parts() -> (Gpu, Look, HeadMesh) {
+    let f = fixture();
+    (f.gpu.clone(), f.look.clone(), f.head.clone())
+}
+
 /// The procedural stand-in head, which can be deformed without a simulation (lids, smile,
 /// brows) and cut open.
 fn stand_in() -> MutexGuard<'static, Fixture> {
@@ -920,11 +927,7 @@ fn an_open_mouth_shows_teeth_and_tongue_in_their_own_materials() {
     // material's pixels are found by what changes when only its colour in the look changes:
     // the teeth are pale enamel, the tongue is red, and the opening between the lips is dark.
     let open = settled_controls(&FaceControls::neutral().with(Control::JawOpen, 1.0));
-    let f = fixture();
-    let gpu = f.gpu.clone();
-    let look = f.look.clone();
-    let head = f.head.clone();
-    drop(f);
+    let (gpu, look, head) = real_head_parts();
     let m = head.landmark("upper_lip_mid").expect("lip");
     let mut cam = Camera::framing(&head, CameraPreset::Front, &look.cameras);
     cam.target = m - Vec3::new(0.0, 0.008, 0.0);
@@ -984,12 +987,8 @@ fn the_open_and_smiling_basics_show_their_upper_teeth_lit() {
     // fear) or the upper lip rises (joy, disgust) the upper teeth show, lit like the face and
     // not lost in the dark of the mouth; the closed neutral mouth shows none. The teeth's
     // pixels are those that change when only their colour in the look changes.
-    let f = fixture();
-    let gpu = f.gpu.clone();
-    let look = f.look.clone();
-    let head = f.head.clone();
-    let cam = f.camera(CameraPreset::Front);
-    drop(f);
+    let (gpu, look, head) = real_head_parts();
+    let cam = Camera::framing(&head, CameraPreset::Front, &look.cameras);
     let mut green = look.clone();
     green.teeth.color_srgb = [0.1, 0.9, 0.1];
     let (mut plain, _) = Renderer::offscreen(&gpu, look, &head).expect("renderer");
@@ -1216,11 +1215,7 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
     // The app paints into egui's pass: another format (not sRGB), another sample count. The
     // renderer draws into its own attachments and copies the face into the pass it does not
     // own, encoding sRGB in its shader.
-    let f = fixture();
-    let gpu = f.gpu.clone();
-    let head = f.head.clone();
-    let look = f.look.clone();
-    drop(f);
+    let (gpu, look, head) = real_head_parts();
     let mut r =
         Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone()).expect("renderer");
     r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
@@ -1241,11 +1236,7 @@ fn a_foreign_non_srgb_pass_gets_the_same_picture() {
 fn a_repaint_for_the_panels_shows_the_face_without_drawing_it_again() {
     // The app paints its window again when only a panel changed: the face is not drawn
     // again, but shown as it was; a new frame, view or tier draws it anew.
-    let f = fixture();
-    let gpu = f.gpu.clone();
-    let head = f.head.clone();
-    let look = f.look.clone();
-    drop(f);
+    let (gpu, look, head) = real_head_parts();
     let mut r =
         Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone()).expect("renderer");
     r.set_head(&gpu.device, &gpu.queue, &head).expect("head");
