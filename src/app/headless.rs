@@ -1,6 +1,8 @@
-//! The whole app window drawn without a window: egui's frame, the face's paint callback and
-//! egui-wgpu's renderer into an offscreen colour and depth target, the way eframe draws into its
-//! surface. Benchmarks time it and tests count its frames; nothing is presented. A test fixture
+//! The whole app window drawn without a window, the way the app's window draws into its
+//! surface: an outer egui context standing in for eframe's, the app's frame in its own inner
+//! context ([`NestedUi`]), painted with the face's paint callback by the app's painter from
+//! inside the outer frame, which egui-wgpu's renderer draws into an offscreen colour and depth
+//! target. Benchmarks time it and tests count its frames; nothing is presented. A test fixture
 //! (feature `test-support`).
 //!
 //! ```no_run
@@ -22,8 +24,10 @@
 //! ```
 
 use super::face_view::install_renderer;
+use super::nested::{install_painter, NestedUi};
+use super::ui_painter::UiTarget;
 use super::window::{App, LoadedHead};
-use crate::render::{Gpu, Look, RenderError, Renderer, TargetFormat};
+use crate::render::{Gpu, Look, OffscreenTarget, RenderError, Renderer, TargetFormat};
 use std::time::{Duration, Instant};
 
 /// What eframe's surface is on X11 with Mesa: egui-wgpu prefers a non-sRGB format (its
@@ -34,9 +38,10 @@ const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 /// Where the last frame's time went.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameTimes {
-    /// The app's `ui` (egui's layout and the app's own work, the face's CPU side included).
+    /// The app's `ui` (egui's layout and the app's own work, the face's CPU side included) and
+    /// the tessellation of its shapes, in its own context.
     pub ui: Duration,
-    /// Tessellating egui's shapes.
+    /// Tessellating the outer frame's shapes (the one paint callback).
     pub tessellate: Duration,
     /// Uploads, the paint callbacks' `prepare` and recording the pass.
     pub record: Duration,
@@ -49,9 +54,12 @@ pub struct HeadlessWindow {
     /// The app being drawn.
     pub app: App,
     gpu: Gpu,
+    /// The context eframe would run.
     ctx: egui::Context,
+    /// The app's own context inside it.
+    nested: NestedUi,
     egui: egui_wgpu::Renderer,
-    color: wgpu::TextureView,
+    color: OffscreenTarget,
     depth: wgpu::TextureView,
     size_px: [u32; 2],
     start: Instant,
@@ -97,6 +105,15 @@ impl HeadlessWindow {
             },
         );
         install_renderer(&mut egui.callback_resources, renderer);
+        install_painter(
+            &mut egui.callback_resources,
+            &gpu.device,
+            UiTarget {
+                color: COLOR,
+                depth: Some(DEPTH),
+                samples: 1,
+            },
+        );
         app.set_look(look);
         app.set_software_renderer(crate::render::is_software_adapter(&gpu.adapter.get_info()));
         app.attach_head(
@@ -121,15 +138,13 @@ impl HeadlessWindow {
                 })
                 .create_view(&wgpu::TextureViewDescriptor::default())
         };
-        let color = texture(
-            COLOR,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
+        let color = OffscreenTarget::with_format(&gpu.device, size_px[0], size_px[1], COLOR)?;
         let depth = texture(DEPTH, wgpu::TextureUsages::RENDER_ATTACHMENT);
         Ok(HeadlessWindow {
             app,
             gpu,
             ctx: egui::Context::default(),
+            nested: NestedUi::new(),
             egui,
             color,
             depth,
@@ -145,6 +160,11 @@ impl HeadlessWindow {
     /// Where the last frame's time went.
     pub fn times(&self) -> FrameTimes {
         self.times
+    }
+
+    /// The last frame's pixels (RGBA8 as the window's surface holds them: gamma-encoded).
+    pub fn read_image(&mut self) -> Result<image::RgbaImage, RenderError> {
+        self.color.read_now(&self.gpu.device, &self.gpu.queue)
     }
 
     /// Moves the pointer to `pos` (points) in the next frame, pressing nothing.
@@ -192,8 +212,9 @@ impl HeadlessWindow {
             ..Default::default()
         };
         let app = &mut self.app;
+        let nested = &mut self.nested;
         let t0 = Instant::now();
-        let out = self.ctx.run_ui(raw, |ui| app.ui(ui));
+        let out = self.ctx.run_ui(raw, |ui| nested.show(ui, |ui| app.ui(ui)));
         let t1 = Instant::now();
         self.repaint_after = out
             .viewport_output
@@ -225,7 +246,7 @@ impl HeadlessWindow {
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("window"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.color,
+                        view: self.color.view(),
                         resolve_target: None,
                         ops: wgpu::Operations {
                             load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),

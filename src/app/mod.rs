@@ -23,11 +23,13 @@
 pub mod face_view;
 #[cfg(feature = "test-support")]
 pub mod headless;
+pub mod nested;
 pub mod quality;
 pub mod record;
 pub mod settings;
 pub mod sim_thread;
 pub mod speech;
+pub mod ui_painter;
 pub mod window;
 
 pub use settings::Settings;
@@ -338,7 +340,20 @@ fn create_app(
     };
     let renderer = Renderer::new(&rs.device, &rs.queue, target, start.look.clone())
         .map_err(|e| e.to_string())?;
-    face_view::install_renderer(&mut rs.renderer.write().callback_resources, renderer);
+    {
+        let mut egui_renderer = rs.renderer.write();
+        let resources = &mut egui_renderer.callback_resources;
+        face_view::install_renderer(resources, renderer);
+        nested::install_painter(
+            resources,
+            &rs.device,
+            ui_painter::UiTarget {
+                color: target.color,
+                depth: Some(target.depth),
+                samples: target.samples,
+            },
+        );
+    }
     let info = rs.adapter.get_info();
     let mut app = App::new(
         start.model,
@@ -373,7 +388,7 @@ fn create_app(
     if let Some(job) = start.screenshot {
         app.set_screenshot(job);
     }
-    Ok(Box::new(app))
+    Ok(Box::new(window::WindowApp::new(app)))
 }
 
 /// Whether the screenshot asked for was written.

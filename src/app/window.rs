@@ -20,6 +20,7 @@ mod status;
 mod voice_recording;
 
 use super::face_view::CameraControl;
+use super::nested::NestedUi;
 use super::quality::{FaceQuality, Step};
 use super::record::{default_output_folder, RecordJob};
 use super::settings::Settings;
@@ -381,9 +382,28 @@ impl App {
     }
 }
 
-impl eframe::App for App {
+/// The app as eframe runs it: its frame in an egui context of its own, painted by the app's
+/// own painter from inside eframe's (see [`super::nested`]).
+pub struct WindowApp {
+    /// The app.
+    pub app: App,
+    nested: NestedUi,
+}
+
+impl WindowApp {
+    /// `app` in a window.
+    pub fn new(app: App) -> WindowApp {
+        WindowApp {
+            app,
+            nested: NestedUi::new(),
+        }
+    }
+}
+
+impl eframe::App for WindowApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        self.poll_loading(frame.wgpu_render_state());
-        App::ui(self, ui);
+        let app = &mut self.app;
+        app.poll_loading(frame.wgpu_render_state());
+        self.nested.show(ui, |ui| app.ui(ui));
     }
 }

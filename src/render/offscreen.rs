@@ -34,6 +34,25 @@ impl OffscreenTarget {
 
     /// A target of `width`×`height` pixels.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Result<Self, RenderError> {
+        Self::with_format(device, width, height, Self::FORMAT)
+    }
+
+    /// A target of `width`×`height` pixels in `format`: `Rgba8UnormSrgb` (as
+    /// [`OffscreenTarget::new`]) or `Rgba8Unorm` (what a window's surface often is).
+    pub fn with_format(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        if !matches!(
+            format,
+            wgpu::TextureFormat::Rgba8UnormSrgb | wgpu::TextureFormat::Rgba8Unorm
+        ) {
+            return Err(RenderError::BadArgument(format!(
+                "an offscreen target cannot be {format:?} (RGBA8 only)"
+            )));
+        }
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::BadArgument(format!(
@@ -50,7 +69,7 @@ impl OffscreenTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: Self::FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -83,9 +102,30 @@ impl OffscreenTarget {
         self.height
     }
 
-    /// The texture's view, for the renderer's passes.
-    pub(crate) fn view(&self) -> &wgpu::TextureView {
+    /// The texture's format.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.texture.format()
+    }
+
+    /// The texture's view, to draw into.
+    pub fn view(&self) -> &wgpu::TextureView {
         &self.view
+    }
+
+    /// Copies what the texture holds now (after all work submitted so far) into the readback
+    /// buffer, waits and returns it (RGBA8, bytes as stored).
+    pub fn read_now(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("offscreen read"),
+        });
+        self.copy_to_readback(&mut encoder);
+        let index = queue.submit([encoder.finish()]);
+        self.submitted(index);
+        self.read(device)
     }
 
     /// Records the copy of the image into the readback buffer.

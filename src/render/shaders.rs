@@ -84,10 +84,14 @@ impl Shader {
 
 /// Parses and validates a shader with naga (no GPU needed).
 pub fn validate(shader: Shader) -> Result<naga::Module, RenderError> {
-    let source = shader.source();
-    let module = naga::front::wgsl::parse_str(&source).map_err(|e| RenderError::Shader {
-        file: shader.file().to_string(),
-        message: e.emit_to_string(&source),
+    validate_source(shader.file(), &shader.source())
+}
+
+/// Parses and validates the WGSL `source` of `file` with naga (no GPU needed).
+pub fn validate_source(file: &str, source: &str) -> Result<naga::Module, RenderError> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| RenderError::Shader {
+        file: file.to_string(),
+        message: e.emit_to_string(source),
     })?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
@@ -95,8 +99,8 @@ pub fn validate(shader: Shader) -> Result<naga::Module, RenderError> {
     )
     .validate(&module)
     .map_err(|e| RenderError::Shader {
-        file: shader.file().to_string(),
-        message: e.emit_to_string(&source),
+        file: file.to_string(),
+        message: e.emit_to_string(source),
     })?;
     Ok(module)
 }

@@ -112,15 +112,16 @@ impl App {
             self.new_frame(head, key)
         };
         if let Some(frame) = frame {
-            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
-                rect,
-                FaceCallback {
-                    frame,
-                    view,
-                    viewport_px: px,
-                    tier,
-                },
-            ));
+            ui.painter()
+                .add(crate::app::ui_painter::UiCallback::new_paint_callback(
+                    rect,
+                    FaceCallback {
+                        frame,
+                        view,
+                        viewport_px: px,
+                        tier,
+                    },
+                ));
         }
     }
 
