@@ -230,10 +230,10 @@ fn ggx(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, roughness: f32, f0: f32) -> f32
     let vh = max(dot(v, h), 0.0);
     let a = max(roughness * roughness, 1e-3);
     let a2 = a * a;
-    let d = a2 / (PI * pow(nh * nh * (a2 - 1.0) + 1.0, 2.0));
+    let d = a2 / (PI * pow2(nh * nh * (a2 - 1.0) + 1.0));
     let k = a * 0.5;
     let vis = 1.0 / ((nl * (1.0 - k) + k) * (nv * (1.0 - k) + k) * 4.0);
-    let f = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
+    let f = f0 + (1.0 - f0) * pow5(1.0 - vh);
     return d * vis * f * nl;
 }
 
@@ -255,6 +255,26 @@ fn mouth_light(head_pos: vec3<f32>, inside: f32) -> f32 {
     let depth = -dot(d, g.mouth_forward.xyz) - g.mouth_params.z;
     let k = max(exp(-max(depth, 0.0) / g.mouth_params.x), g.mouth_params.y);
     return mix(1.0, k, clamp(inside, 0.0, 1.0));
+}
+
+// Whole powers by multiplication: a software rasteriser computes `pow` as an exponential of a
+// logarithm, many times the cost (the fold pattern alone raised 26 a pixel).
+fn pow2(x: f32) -> f32 {
+    return x * x;
+}
+
+fn pow3(x: f32) -> f32 {
+    return x * x * x;
+}
+
+fn pow5(x: f32) -> f32 {
+    let x2 = x * x;
+    return x2 * x2 * x;
+}
+
+fn pow12(x: f32) -> f32 {
+    let x4 = (x * x) * (x * x);
+    return x4 * x4 * x4;
 }
 
 fn hash3(p: vec3<f32>) -> f32 {

@@ -22,7 +22,7 @@ fn fs_eye(in: SurfaceOut) -> @location(0) vec4<f32> {
         + value_noise(vec3<f32>(phi * 90.0, r * 9.0, 3.0)) * 0.4;
     var iris = mix(part.p2.rgb, part.p3.rgb, smoothstep(0.3, 0.85, r));
     iris = iris * (0.55 + 0.8 * fibres);
-    iris = iris * (1.0 + 0.35 * exp(-pow((r - 0.48) / 0.06, 2.0)));
+    iris = iris * (1.0 + 0.35 * exp(-pow2((r - 0.48) / 0.06)));
     iris = mix(iris, part.p4.rgb, smoothstep(0.78, 1.0, r));
     let pupil_r = pupil_angle / iris_angle;
     let in_pupil = 1.0 - smoothstep(pupil_r - 0.03, pupil_r + 0.03, r);
@@ -72,7 +72,7 @@ fn fs_eye(in: SurfaceOut) -> @location(0) vec4<f32> {
     let catchlight = smoothstep(0.984, 0.994, dot(r_view, g.light_dir[0].xyz));
     color = color + g.light_color[0].rgb * catchlight * (0.4 + 0.6 * shadow) * open * 0.5;
     // A faint reflection of the bright studio around.
-    let fres = 0.025 + 0.975 * pow(1.0 - max(dot(n_cornea, v), 0.0), 5.0);
+    let fres = 0.025 + 0.975 * pow5(1.0 - max(dot(n_cornea, v), 0.0));
     color = color + hemisphere(reflect(-v, n_cornea)) * fres * 0.6 * open;
     return finish(color);
 }

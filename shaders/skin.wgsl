@@ -31,8 +31,8 @@ fn fold_crease(rest: vec3<f32>, dir: vec3<f32>, lines_per_m: f32) -> f32 {
     var weight = 0.0;
     for (var k = 0; k < 13; k = k + 1) {
         let c = abs(dot(d, axes[k]));
-        let w = pow(c, 12.0);
-        let line = pow(0.5 + 0.5 * cos(2.0 * PI * dot(rest, axes[k]) * lines_per_m), 3.0);
+        let w = pow12(c);
+        let line = pow3(0.5 + 0.5 * cos(2.0 * PI * dot(rest, axes[k]) * lines_per_m));
         sum = sum + w * line;
         weight = weight + w;
     }
@@ -112,7 +112,7 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
             // Light scattered in from the lit skin around keeps shadows warm.
             diffuse = diffuse + color * vec3<f32>(0.8, 0.4, 0.25) * (1.0 - s) * soft * 0.07 * ao;
             // Light through thin parts (ears, nostrils, lids), seen against the light.
-            let through = pow(clamp(dot(v, -normalize(l + n_smooth * 0.4)), 0.0, 1.0), 3.0);
+            let through = pow3(clamp(dot(v, -normalize(l + n_smooth * 0.4)), 0.0, 1.0));
             let thin = exp(-thickness / max(part.scatter.w, 1e-4));
             diffuse = diffuse + color * scatter * through * thin * part.surface.w * ao * ao;
         } else {
@@ -128,7 +128,7 @@ fn fs_skin(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) v
     }
     let ambient = hemisphere(n_fold) * ao;
     // Soft sky reflection, strongest at grazing angles.
-    let fres = f0 + (1.0 - f0) * pow(1.0 - max(dot(n, v), 0.0), 5.0);
+    let fres = f0 + (1.0 - f0) * pow5(1.0 - max(dot(n, v), 0.0));
     let sky_spec = hemisphere(reflect(-v, n)) * fres * ao * 0.5 * gloss;
     var color = albedo * (diffuse + ambient) * crease_light + spec + sky_spec;
     color = color * mouth_light(in.head_pos, in.bake.z);

@@ -4,15 +4,17 @@
 // reads (the 4×4 texel footprint without its corners, whose weights are tiny), which keeps the
 // eyes, lashes and the face's outline sharp where bilinear would blur them.
 
-// 1 when the destination is not an sRGB format and the shader must encode.
-override ENCODE_SRGB: bool = false;
+// The image is read as the destination stores colour (decoded for an sRGB destination, the
+// encoded bytes for another), so nothing is converted here.
+// 0 exact copy, 1 bilinear, 2 Catmull-Rom: a constant of the pipeline, not a uniform, so that
+// each pipeline is straight-line code (a software rasteriser pays dearly for texture reads
+// behind a branch it cannot resolve when it compiles the shader).
+override UPSCALE_MODE: u32 = 2u;
 
 struct UpscaleParams {
     // The image's size in texels.
     source_size: vec2<f32>,
-    // 0 exact copy, 1 bilinear, 2 Catmull-Rom.
-    mode: u32,
-    _pad: u32,
+    _pad: vec2<f32>,
 };
 
 @group(3) @binding(0) var face_image: texture_2d<f32>;
@@ -73,17 +75,14 @@ fn catmull_rom(uv: vec2<f32>) -> vec3<f32> {
 @fragment
 fn fs_upscale(in: UpscaleOut) -> @location(0) vec4<f32> {
     var c: vec3<f32>;
-    if (up.mode == 0u) {
+    if (UPSCALE_MODE == 0u) {
         let texel = vec2<i32>(floor(in.uv * up.source_size));
         let max_texel = vec2<i32>(up.source_size) - vec2<i32>(1);
         c = textureLoad(face_image, clamp(texel, vec2<i32>(0), max_texel), 0).rgb;
-    } else if (up.mode == 1u) {
+    } else if (UPSCALE_MODE == 1u) {
         c = textureSampleLevel(face_image, face_sampler, in.uv, 0.0).rgb;
     } else {
         c = catmull_rom(in.uv);
-    }
-    if (ENCODE_SRGB) {
-        c = linear_to_srgb(c);
     }
     return vec4<f32>(c, 1.0);
 }

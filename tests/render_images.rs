@@ -1125,9 +1125,10 @@ fn paint_into(
         format.color,
         wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
     );
-    let depth = tex(format.depth, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let depth_view = format
+        .depth
+        .map(|f| tex(f, wgpu::TextureUsages::RENDER_ATTACHMENT).create_view(&Default::default()));
     let color_view = color.create_view(&Default::default());
-    let depth_view = depth.create_view(&Default::default());
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     let drawn = r
         .prepare(
@@ -1151,13 +1152,15 @@ fn paint_into(
                     store: wgpu::StoreOp::Store,
                 },
             })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
+            depth_stencil_attachment: depth_view.as_ref().map(|view| {
+                wgpu::RenderPassDepthStencilAttachment {
+                    view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }
             }),
             timestamp_writes: None,
             occlusion_query_set: None,
@@ -1201,20 +1204,20 @@ fn paint_into(
     (drawn, RgbaImage::from_raw(256, 256, pixels).expect("image"))
 }
 
-/// A pass like the app's on a software renderer: not sRGB, one sample.
+/// A pass like the app's window: not sRGB, one sample, no depth.
 fn foreign_format() -> TargetFormat {
     TargetFormat {
         color: wgpu::TextureFormat::Rgba8Unorm,
-        depth: wgpu::TextureFormat::Depth24Plus,
+        depth: None,
         samples: 1,
     }
 }
 
 #[test]
 fn a_foreign_non_srgb_pass_gets_the_same_picture() {
-    // The app paints into egui's pass: another format (not sRGB), another sample count. The
-    // renderer draws into its own attachments and copies the face into the pass it does not
-    // own, encoding sRGB in its shader.
+    // The app paints into the window's pass: another format (not sRGB), no depth. The renderer
+    // draws into its own attachments and copies the face into the pass it does not own,
+    // reading the face image's encoded bytes as they are (a second, non-sRGB view of it).
     let (gpu, look, head) = real_head_parts();
     let mut r =
         Renderer::new(&gpu.device, &gpu.queue, foreign_format(), look.clone()).expect("renderer");

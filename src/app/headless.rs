@@ -1,9 +1,9 @@
 //! The whole app window drawn without a window, the way the app's window draws into its
 //! surface: an outer egui context standing in for eframe's, the app's frame in its own inner
 //! context ([`NestedUi`]), painted with the face's paint callback by the app's painter from
-//! inside the outer frame, which egui-wgpu's renderer draws into an offscreen colour and depth
-//! target. Benchmarks time it and tests count its frames; nothing is presented. A test fixture
-//! (feature `test-support`).
+//! inside the outer frame, which egui-wgpu's renderer draws into an offscreen colour target
+//! (no depth, as the window has none). Benchmarks time it and tests count its frames and read
+//! its pixels; nothing is presented. A test fixture (feature `test-support`).
 //!
 //! ```no_run
 //! use std::sync::Arc;
@@ -33,7 +33,6 @@ use std::time::{Duration, Instant};
 /// What eframe's surface is on X11 with Mesa: egui-wgpu prefers a non-sRGB format (its
 /// shader then works in gamma space, without a conversion per pixel).
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
 /// Where the last frame's time went.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -60,7 +59,6 @@ pub struct HeadlessWindow {
     nested: NestedUi,
     egui: egui_wgpu::Renderer,
     color: OffscreenTarget,
-    depth: wgpu::TextureView,
     size_px: [u32; 2],
     start: Instant,
     repaint_after: Option<Duration>,
@@ -89,7 +87,7 @@ impl HeadlessWindow {
         }
         let target = TargetFormat {
             color: COLOR,
-            depth: DEPTH,
+            depth: None,
             samples: 1,
         };
         let renderer = Renderer::new(&gpu.device, &gpu.queue, target, look.clone())?;
@@ -98,7 +96,7 @@ impl HeadlessWindow {
             COLOR,
             egui_wgpu::RendererOptions {
                 msaa_samples: 1,
-                depth_stencil_format: Some(DEPTH),
+                depth_stencil_format: None,
                 // As the app sets eframe up (see `app::run`).
                 dithering: super::DITHERING,
                 predictable_texture_filtering: false,
@@ -110,7 +108,7 @@ impl HeadlessWindow {
             &gpu.device,
             UiTarget {
                 color: COLOR,
-                depth: Some(DEPTH),
+                depth: None,
                 samples: 1,
             },
         );
@@ -120,26 +118,7 @@ impl HeadlessWindow {
             head,
             Some((&gpu.device, &gpu.queue, &mut egui.callback_resources)),
         );
-        let texture = |format, usage| {
-            gpu.device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some("window"),
-                    size: wgpu::Extent3d {
-                        width: size_px[0],
-                        height: size_px[1],
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage,
-                    view_formats: &[],
-                })
-                .create_view(&wgpu::TextureViewDescriptor::default())
-        };
         let color = OffscreenTarget::with_format(&gpu.device, size_px[0], size_px[1], COLOR)?;
-        let depth = texture(DEPTH, wgpu::TextureUsages::RENDER_ATTACHMENT);
         Ok(HeadlessWindow {
             app,
             gpu,
@@ -147,7 +126,6 @@ impl HeadlessWindow {
             nested: NestedUi::new(),
             egui,
             color,
-            depth,
             size_px,
             start: Instant::now(),
             repaint_after: Some(Duration::ZERO),
@@ -254,14 +232,7 @@ impl HeadlessWindow {
                         },
                         depth_slice: None,
                     })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &self.depth,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }),
+                    depth_stencil_attachment: None,
                     timestamp_writes: None,
                     occlusion_query_set: None,
                     multiview_mask: None,

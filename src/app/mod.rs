@@ -301,7 +301,9 @@ fn native_options(backends: wgpu::Backends, size: [f32; 2]) -> eframe::NativeOpt
             .with_inner_size(size)
             .with_min_inner_size([800.0, 500.0]),
         renderer: eframe::Renderer::Wgpu,
-        depth_buffer: 24,
+        // The face is drawn into its own attachments and shown as an image: the window's pass
+        // needs no depth (clearing one would cost a software renderer every frame).
+        depth_buffer: 0,
         multisampling: EGUI_SAMPLES as u16,
         dithering: DITHERING,
         wgpu_options: egui_wgpu::WgpuConfiguration {
@@ -335,7 +337,7 @@ fn create_app(
         .ok_or("eframe gave no wgpu render state")?;
     let target = TargetFormat {
         color: rs.target_format,
-        depth: wgpu::TextureFormat::Depth24Plus,
+        depth: None,
         samples: EGUI_SAMPLES,
     };
     let renderer = Renderer::new(&rs.device, &rs.queue, target, start.look.clone())
@@ -349,7 +351,7 @@ fn create_app(
             &rs.device,
             ui_painter::UiTarget {
                 color: target.color,
-                depth: Some(target.depth),
+                depth: target.depth,
                 samples: target.samples,
             },
         );

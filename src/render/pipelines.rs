@@ -27,9 +27,18 @@ pub(crate) const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth
 pub(crate) struct UpscaleRaw {
     /// The face image's size in texels.
     pub(crate) source_size: [f32; 2],
-    /// 0 an exact copy, 1 bilinear, 2 Catmull-Rom.
-    pub(crate) mode: u32,
-    pub(crate) _pad: u32,
+    pub(crate) _pad: [f32; 2],
+}
+
+/// How the upscale pass reads the face image (the shader's `UPSCALE_MODE`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) enum UpscaleMode {
+    /// The same size: each pixel its texel.
+    Copy = 0,
+    /// One bilinear read.
+    Bilinear = 1,
+    /// Catmull-Rom from five bilinear reads.
+    CatmullRom = 2,
 }
 
 fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -573,15 +582,17 @@ pub(crate) fn shadow_pipeline(
     })
 }
 
-/// The pipeline that draws the face image into a destination with `at`'s attachments: a
-/// triangle over the viewport, encoding sRGB in the shader when the colour format does not.
+/// The pipeline that draws the face image into a destination with `at`'s attachments by
+/// `mode`: a triangle over the viewport (the renderer binds the image decoded for an sRGB
+/// destination, as stored for another, so the shader never converts).
 pub(crate) fn upscale_pipeline(
     device: &wgpu::Device,
     modules: &Modules,
     layouts: &Layouts,
     at: Attachments,
+    mode: UpscaleMode,
 ) -> wgpu::RenderPipeline {
-    let encode = [("ENCODE_SRGB", if at.color.is_srgb() { 0.0 } else { 1.0 })];
+    let encode = [("UPSCALE_MODE", f64::from(mode as u32))];
     pipeline(
         device,
         at,

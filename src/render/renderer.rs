@@ -17,15 +17,15 @@
 //!
 //! The [`QualityTier`] ([`Renderer::set_quality`]) sets the sample count, the internal
 //! resolution, the shadow technique and the shaders' switches; each tier's pipelines are built
-//! the first time it is used and kept. [`TargetFormat`] (colour format, depth format, sample
-//! count) is that of the pass `paint` records into; a non-sRGB colour format gets sRGB
-//! encoding in the upscale shader.
+//! the first time it is used and kept. [`TargetFormat`] (colour format, depth format if any,
+//! sample count) is that of the pass `paint` records into; a non-sRGB colour format reads the
+//! face image's encoded bytes as they are (a second view of it), so no pass converts colour in
+//! a shader.
 //!
 //! In the app, the renderer lives in egui-wgpu's callback resources (it is `Send + Sync`): the
 //! paint callback's `prepare` calls [`Renderer::prepare`] with egui's encoder and the callback
 //! rectangle's size in pixels, its `paint` calls [`Renderer::paint`]. The target format is
-//! eframe's: the surface format, the depth format of its `depth_buffer` bits (24 gives
-//! `Depth24Plus`) and its `multisampling` (1 or 4).
+//! eframe's: the surface format, no depth (its `depth_buffer` is 0) and its `multisampling`.
 //!
 //! The app draws between 40 Hz simulation steps: it keeps the last two simulated frames and
 //! hands `prepare` [`FrameState::interpolate`] of them (or [`FrameState::interpolate_into`] a
@@ -53,8 +53,8 @@ use super::gpu::Gpu;
 use super::look::Look;
 use super::offscreen::OffscreenTarget;
 use super::pipelines::{
-    shadow_pipeline, upscale_pipeline, Attachments, Layouts, Modules, ScenePipelines, UpscaleRaw,
-    SCENE_COLOR, SCENE_DEPTH, SHADOW_FORMAT,
+    shadow_pipeline, upscale_pipeline, Attachments, Layouts, Modules, ScenePipelines, UpscaleMode,
+    UpscaleRaw, SCENE_COLOR, SCENE_DEPTH, SHADOW_FORMAT,
 };
 use super::quality::{QualityTier, ShadowTechnique, Upscale};
 use super::scene::{FrameState, HeadMesh, Material, ViewMode};
@@ -67,8 +67,9 @@ use wgpu::util::DeviceExt;
 pub struct TargetFormat {
     /// Colour attachment format.
     pub color: wgpu::TextureFormat,
-    /// Depth attachment format.
-    pub depth: wgpu::TextureFormat,
+    /// Depth attachment format, if the pass has one (the face image is shown without
+    /// depth; a pass that has one gets pipelines that leave it alone).
+    pub depth: Option<wgpu::TextureFormat>,
     /// MSAA sample count (1 or 4).
     pub samples: u32,
 }
@@ -79,7 +80,7 @@ impl TargetFormat {
     pub fn offscreen() -> TargetFormat {
         TargetFormat {
             color: wgpu::TextureFormat::Rgba8UnormSrgb,
-            depth: wgpu::TextureFormat::Depth32Float,
+            depth: Some(wgpu::TextureFormat::Depth32Float),
             samples: 1,
         }
     }
@@ -169,7 +170,24 @@ struct FaceTarget {
 
 struct FaceImage {
     view: wgpu::TextureView,
-    bind: wgpu::BindGroup,
+    /// The image for the upscale pass into an sRGB destination: read decoded (linear), filtered
+    /// in linear light, encoded again as the destination is written.
+    bind_srgb: wgpu::BindGroup,
+    /// The same texels for a destination that is not sRGB (a window's surface, often): read as
+    /// the bytes they are (already encoded) and written so, with no conversion either way, which
+    /// a software rasteriser would pay for at every pixel; filtered between encoded values.
+    bind_raw: wgpu::BindGroup,
+}
+
+impl FaceImage {
+    /// The bind group for an upscale into `destination`.
+    fn bind_for(&self, destination: wgpu::TextureFormat) -> &wgpu::BindGroup {
+        if destination.is_srgb() {
+            &self.bind_srgb
+        } else {
+            &self.bind_raw
+        }
+    }
 }
 
 /// Where a frame's scene pass resolves to.
@@ -197,7 +215,10 @@ pub struct Renderer {
     /// Scene pipelines by tier name.
     scenes: HashMap<String, ScenePipelines>,
     /// Upscale pipelines by destination.
-    upscales: HashMap<Attachments, wgpu::RenderPipeline>,
+    /// The upscale pipelines made so far, by destination and filter.
+    upscales: HashMap<(Attachments, UpscaleMode), wgpu::RenderPipeline>,
+    /// The filter the face image prepared last is shown with.
+    upscale_mode: UpscaleMode,
     upscale_params: wgpu::Buffer,
     image_sampler: wgpu::Sampler,
     face: Option<FaceTarget>,
@@ -285,11 +306,14 @@ impl Renderer {
         );
         let window = Attachments {
             color: target.color,
-            depth: Some(target.depth),
+            depth: target.depth,
             samples: target.samples,
         };
         let mut upscales = HashMap::new();
-        upscales.insert(window, upscale_pipeline(device, &modules, &layouts, window));
+        upscales.insert(
+            (window, UpscaleMode::CatmullRom),
+            upscale_pipeline(device, &modules, &layouts, window, UpscaleMode::CatmullRom),
+        );
         let upscale_params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("upscale"),
             size: std::mem::size_of::<UpscaleRaw>() as u64,
@@ -322,6 +346,7 @@ impl Renderer {
             shadow_pipeline,
             scenes,
             upscales,
+            upscale_mode: UpscaleMode::CatmullRom,
             upscale_params,
             image_sampler,
             face: None,
@@ -562,7 +587,14 @@ impl Renderer {
             size,
             Destination::FaceImage,
         )?;
-        self.write_upscale_params(queue, size, viewport_px);
+        let mode = self.write_upscale_params(queue, size, viewport_px);
+        let window = Attachments {
+            color: self.target.color,
+            depth: self.target.depth,
+            samples: self.target.samples,
+        };
+        self.ensure_upscale(device, window, mode);
+        self.upscale_mode = mode;
         self.prepared_for = Some(viewport_px);
         match &mut self.drawn {
             Some((f, v)) => {
@@ -587,11 +619,11 @@ impl Renderer {
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
         let at = Attachments {
             color: self.target.color,
-            depth: Some(self.target.depth),
+            depth: self.target.depth,
             samples: self.target.samples,
         };
         let (Some(pipeline), Some(image)) = (
-            self.upscales.get(&at),
+            self.upscales.get(&(at, self.upscale_mode)),
             self.face.as_ref().and_then(|f| f.image.as_ref()),
         ) else {
             return;
@@ -600,7 +632,7 @@ impl Renderer {
             return;
         }
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(3, &image.bind, &[]);
+        pass.set_bind_group(3, image.bind_for(self.target.color), &[]);
         pass.draw(0..3, 0..1);
     }
 
@@ -653,16 +685,13 @@ impl Renderer {
                 internal,
                 Destination::FaceImage,
             )?;
-            self.write_upscale_params(&gpu.queue, internal, size);
+            let mode = self.write_upscale_params(&gpu.queue, internal, size);
             let at = Attachments {
-                color: OffscreenTarget::FORMAT,
+                color: target.format(),
                 depth: None,
                 samples: 1,
             };
-            if !self.upscales.contains_key(&at) {
-                let p = upscale_pipeline(device, &self.modules, &self.layouts, at);
-                self.upscales.insert(at, p);
-            }
+            self.ensure_upscale(device, at, mode);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("upscale"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -680,11 +709,11 @@ impl Renderer {
                 multiview_mask: None,
             });
             if let (Some(p), Some(image)) = (
-                self.upscales.get(&at),
+                self.upscales.get(&(at, mode)),
                 self.face.as_ref().and_then(|f| f.image.as_ref()),
             ) {
                 pass.set_pipeline(p);
-                pass.set_bind_group(3, &image.bind, &[]);
+                pass.set_bind_group(3, image.bind_for(at.color), &[]);
                 pass.draw(0..3, 0..1);
             }
         }
@@ -700,21 +729,36 @@ impl Renderer {
         Ok(())
     }
 
-    fn write_upscale_params(&self, queue: &wgpu::Queue, source: [u32; 2], dest: [u32; 2]) {
+    /// Writes the face image's size for the upscale pass and returns the filter that brings
+    /// an image of `source` pixels to `dest`.
+    fn write_upscale_params(
+        &self,
+        queue: &wgpu::Queue,
+        source: [u32; 2],
+        dest: [u32; 2],
+    ) -> UpscaleMode {
         let mode = if source == dest {
-            0
+            UpscaleMode::Copy
         } else {
             match self.tier.upscale {
-                Upscale::Bilinear => 1,
-                Upscale::CatmullRom => 2,
+                Upscale::Bilinear => UpscaleMode::Bilinear,
+                Upscale::CatmullRom => UpscaleMode::CatmullRom,
             }
         };
         let raw = UpscaleRaw {
             source_size: [source[0] as f32, source[1] as f32],
-            mode,
-            _pad: 0,
+            _pad: [0.0; 2],
         };
         queue.write_buffer(&self.upscale_params, 0, bytemuck::bytes_of(&raw));
+        mode
+    }
+
+    /// Makes the upscale pipeline into `at` by `mode`, unless there is one.
+    fn ensure_upscale(&mut self, device: &wgpu::Device, at: Attachments, mode: UpscaleMode) {
+        if !self.upscales.contains_key(&(at, mode)) {
+            let p = upscale_pipeline(device, &self.modules, &self.layouts, at, mode);
+            self.upscales.insert((at, mode), p);
+        }
     }
 
     /// Makes sure the face's attachments have `size`, the tier's sample count, and a face
@@ -731,7 +775,7 @@ impl Renderer {
             height: size[1],
             depth_or_array_layers: 1,
         };
-        let texture = |label, samples, format, usage| {
+        let texture = |label, samples, format, usage, view_formats: &[wgpu::TextureFormat]| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: extent,
@@ -740,7 +784,7 @@ impl Renderer {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         let msaa = (samples > 1).then(|| {
@@ -749,6 +793,7 @@ impl Renderer {
                 samples,
                 SCENE_COLOR,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
+                &[],
             )
             .create_view(&Default::default())
         });
@@ -757,27 +802,40 @@ impl Renderer {
             samples,
             SCENE_DEPTH,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
         )
         .create_view(&Default::default());
+        let raw_format = SCENE_COLOR.remove_srgb_suffix();
         let image = with_image.then(|| {
-            let view = texture(
+            let t = texture(
                 "face image",
                 1,
                 SCENE_COLOR,
                 wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            )
-            .create_view(&Default::default());
-            let bind = bind_group(
-                device,
-                "face image",
-                &self.layouts.upscale,
-                [
-                    wgpu::BindingResource::TextureView(&view),
-                    wgpu::BindingResource::Sampler(&self.image_sampler),
-                    self.upscale_params.as_entire_binding(),
-                ],
+                &[raw_format],
             );
-            FaceImage { view, bind }
+            let view = t.create_view(&Default::default());
+            let raw = t.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(raw_format),
+                ..Default::default()
+            });
+            let bind = |v: &wgpu::TextureView| {
+                bind_group(
+                    device,
+                    "face image",
+                    &self.layouts.upscale,
+                    [
+                        wgpu::BindingResource::TextureView(v),
+                        wgpu::BindingResource::Sampler(&self.image_sampler),
+                        self.upscale_params.as_entire_binding(),
+                    ],
+                )
+            };
+            FaceImage {
+                bind_srgb: bind(&view),
+                bind_raw: bind(&raw),
+                view,
+            }
         });
         self.face = Some(FaceTarget {
             size,
