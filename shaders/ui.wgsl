@@ -60,3 +60,30 @@ fn fs_ui(in: UiOut) -> @location(0) vec4<f32> {
     }
     return c;
 }
+
+// The cache of the panels (see `UiPainter`): a triangle over the whole target.
+struct FullOut {
+    @builtin(position) clip: vec4<f32>,
+};
+
+@vertex
+fn vs_full(@builtin(vertex_index) i: u32) -> FullOut {
+    var out: FullOut;
+    let x = f32((i << 1u) & 2u);
+    let y = f32(i & 2u);
+    out.clip = vec4<f32>(x * 2.0 - 1.0, 1.0 - y * 2.0, 0.0, 1.0);
+    return out;
+}
+
+// Empties part of the cache (within the scissor rectangle) before it is drawn again.
+@fragment
+fn fs_clear() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
+}
+
+// The cached panels over the target, each pixel its texel (premultiplied, blended as the
+// panels' own triangles would have been: "over" is associative).
+@fragment
+fn fs_blit(in: FullOut) -> @location(0) vec4<f32> {
+    return textureLoad(ui_texture, vec2<i32>(in.clip.xy), 0);
+}

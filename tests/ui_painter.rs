@@ -15,9 +15,23 @@ use talking_head::emotion::EmotionModel;
 use talking_head::render::{image_difference, Gpu, GpuOptions, Look, OffscreenTarget};
 
 const SIZE: [u32; 2] = [640, 400];
+/// Frames drawn of the sample.
+const FRAMES: usize = 4;
 
 /// A frame with a bit of everything egui draws.
-fn sample_ui(ui: &mut egui::Ui, image: &egui::TextureHandle, sharp: &egui::TextureHandle) {
+fn sample_ui(
+    ui: &mut egui::Ui,
+    image: &egui::TextureHandle,
+    sharp: &egui::TextureHandle,
+    frame: usize,
+) {
+    egui::Panel::top("status").show(ui, |ui| {
+        // Changes every frame, as the app's status line does.
+        ui.label(format!(
+            "frame {frame}: {:.1} ms",
+            20.0 + frame as f32 * 3.7
+        ));
+    });
     egui::Panel::left("left").exact_size(180.0).show(ui, |ui| {
         ui.heading("Emotion");
         ui.label("Pick a point on the disc, or type a word.");
@@ -47,8 +61,9 @@ fn sample_ui(ui: &mut egui::Ui, image: &egui::TextureHandle, sharp: &egui::Textu
                 }
             });
         let (rect, _) = ui.allocate_exact_size(egui::vec2(120.0, 120.0), egui::Sense::hover());
+        // A shape that moves from frame to frame.
         ui.painter().circle(
-            rect.center(),
+            rect.center() + egui::vec2(6.0 * frame as f32, 0.0),
             55.0,
             egui::Color32::from_rgba_unmultiplied(200, 120, 40, 128),
             egui::Stroke::new(2.0, egui::Color32::WHITE),
@@ -72,8 +87,9 @@ fn gradient() -> egui::ColorImage {
     egui::ColorImage::new([w, h], pixels)
 }
 
-/// Runs the sample frame at `ppp` and draws it with egui-wgpu's renderer and the app's
-/// painter into `format`: (egui-wgpu's, the app's).
+/// Runs the sample frames at `ppp`, the app's painter drawing every one of them (so that its
+/// cache of the panels is drawn again where they change), and egui-wgpu's renderer the last:
+/// both images of the last frame, (egui-wgpu's, the app's).
 fn draw_both(
     gpu: &Gpu,
     format: wgpu::TextureFormat,
@@ -83,32 +99,6 @@ fn draw_both(
     let image = ctx.load_texture("gradient", gradient(), egui::TextureOptions::LINEAR);
     let sharp = ctx.load_texture("sharp", gradient(), egui::TextureOptions::NEAREST);
     let points = egui::vec2(SIZE[0] as f32 / ppp, SIZE[1] as f32 / ppp);
-    let mut deltas = Vec::new();
-    let mut last = None;
-    // A few frames, so that layout has settled; every frame's texture changes are kept (the
-    // first uploads the font atlas and the images).
-    for _ in 0..3 {
-        let mut raw = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, points)),
-            ..Default::default()
-        };
-        raw.viewports
-            .entry(egui::ViewportId::ROOT)
-            .or_default()
-            .native_pixels_per_point = Some(ppp);
-        let mut out = ctx.run_ui(raw, |ui| sample_ui(ui, &image, &sharp));
-        deltas.push(std::mem::take(&mut out.textures_delta));
-        last = Some(out);
-    }
-    let Some(out) = last else {
-        panic!("no frame ran");
-    };
-    assert!((out.pixels_per_point - ppp).abs() < 1e-6);
-    let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
-    let screen = egui_wgpu::ScreenDescriptor {
-        size_in_pixels: SIZE,
-        pixels_per_point: out.pixels_per_point,
-    };
     let device = &gpu.device;
     let queue = &gpu.queue;
     let pass_into = |target: &OffscreenTarget, encoder: &mut wgpu::CommandEncoder| {
@@ -135,6 +125,63 @@ fn draw_both(
                 multiview_mask: None,
             })
             .forget_lifetime()
+    };
+    let mut ours = UiPainter::new(
+        device,
+        UiTarget {
+            color: format,
+            depth: None,
+            samples: 1,
+        },
+    );
+    let mut resources = egui_wgpu::CallbackResources::default();
+    let mut target =
+        OffscreenTarget::with_format(device, SIZE[0], SIZE[1], format).expect("target");
+    let mut deltas = Vec::new();
+    let mut last = None;
+    // Frames whose layout settles and whose status line and shape change; every frame's
+    // texture changes are kept (the first uploads the font atlas and the images).
+    for frame in 0..FRAMES {
+        let mut raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, points)),
+            ..Default::default()
+        };
+        raw.viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .native_pixels_per_point = Some(ppp);
+        let mut out = ctx.run_ui(raw, |ui| sample_ui(ui, &image, &sharp, frame));
+        let delta = std::mem::take(&mut out.textures_delta);
+        let prims = ctx.tessellate(out.shapes.clone(), out.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: SIZE,
+            pixels_per_point: out.pixels_per_point,
+        };
+        ours.update_textures(device, queue, &delta);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let extra = ours.prepare(device, queue, &mut encoder, &prims, &screen, &mut resources);
+        {
+            let mut pass = pass_into(&target, &mut encoder);
+            ours.paint(&mut pass, &prims, &screen, &resources);
+        }
+        queue.submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
+        deltas.push(delta);
+        last = Some(out);
+    }
+    let b = target.read_now(device, queue).expect("the painter's image");
+    let (frames, pixels) = ours.cache_draws();
+    assert!(
+        frames >= FRAMES as u64 - 1 && pixels < (FRAMES as u64 + 2) * u64::from(SIZE[0] * SIZE[1]),
+        "the cache of the panels was drawn {frames} times over {pixels} pixels in {FRAMES} frames"
+    );
+    let Some(out) = last else {
+        panic!("no frame ran");
+    };
+    assert!((out.pixels_per_point - ppp).abs() < 1e-6);
+    let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
+    let screen = egui_wgpu::ScreenDescriptor {
+        size_in_pixels: SIZE,
+        pixels_per_point: out.pixels_per_point,
     };
 
     let mut theirs = egui_wgpu::Renderer::new(
@@ -165,28 +212,6 @@ fn draw_both(
     queue.submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
     let a = target.read_now(device, queue).expect("egui-wgpu's image");
 
-    let mut ours = UiPainter::new(
-        device,
-        UiTarget {
-            color: format,
-            depth: None,
-            samples: 1,
-        },
-    );
-    for d in &deltas {
-        ours.update_textures(device, queue, d);
-    }
-    let mut resources = egui_wgpu::CallbackResources::default();
-    let mut target =
-        OffscreenTarget::with_format(device, SIZE[0], SIZE[1], format).expect("target");
-    let mut encoder = device.create_command_encoder(&Default::default());
-    let extra = ours.prepare(device, queue, &mut encoder, &prims, &screen, &mut resources);
-    {
-        let mut pass = pass_into(&target, &mut encoder);
-        ours.paint(&mut pass, &prims, &screen, &resources);
-    }
-    queue.submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
-    let b = target.read_now(device, queue).expect("the painter's image");
     (a, b)
 }
 

@@ -164,8 +164,13 @@ mod tests {
             .collect();
         files.sort();
         let mut known: Vec<String> = Shader::ALL.iter().map(|s| s.file().to_string()).collect();
+        // The window's panels (`app::ui_painter`), on its own, without common.wgsl.
+        known.push("ui.wgsl".to_string());
         known.sort();
         assert_eq!(files, known);
+        if let Err(e) = validate_source("ui.wgsl", include_str!("../../shaders/ui.wgsl")) {
+            panic!("{e}");
+        }
         // common.wgsl is part of every source.
         for s in Shader::ALL {
             assert!(s.source().starts_with(COMMON));

@@ -15,20 +15,18 @@
 //! own and paints it from inside eframe's pass (see `window::nested`); the headless window
 //! (benchmarks, tests) does the same into an offscreen target.
 
+mod cache;
+
+use cache::{CacheParts, PanelCache, PxRect};
 use egui::epaint::{ClippedPrimitive, Primitive, TextureId};
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::collections::HashMap;
 use std::sync::Arc;
 
-const SHADER: &str = include_str!("../../shaders/ui.wgsl");
+const SHADER: &str = include_str!("../../../shaders/ui.wgsl");
 
-/// The shader's file under `shaders/`, for error messages.
-pub const SHADER_FILE: &str = "ui.wgsl";
-
-/// The shader's source (validated by a unit test through naga).
-pub fn shader_source() -> &'static str {
-    SHADER
-}
+/// The shader's file under `shaders/` (validated with the renderer's, see `render::shaders`).
+const SHADER_FILE: &str = "ui.wgsl";
 
 /// A paint callback [`UiPainter`] runs: `prepare` before the pass, `paint` in it with the
 /// viewport set to the callback's rectangle and the scissor to its clip rectangle, as
@@ -75,7 +73,14 @@ struct MeshRange {
 
 /// egui's renderer for the app: see the module's documentation.
 pub struct UiPainter {
+    target: UiTarget,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    /// The layout of the cache's clearing pipeline (no texture).
+    clear_layout: wgpu::PipelineLayout,
     pipeline: wgpu::RenderPipeline,
+    /// The panel cache over the target.
+    blit: wgpu::RenderPipeline,
     texture_layout: wgpu::BindGroupLayout,
     screen_buffer: wgpu::Buffer,
     screen_bind: wgpu::BindGroup,
@@ -86,6 +91,14 @@ pub struct UiPainter {
     vertices: Option<wgpu::Buffer>,
     indices: Option<wgpu::Buffer>,
     ranges: Vec<Option<MeshRange>>,
+    /// The panels drawn between frames (see `cache`), made at the first frame that can use it.
+    cache: Option<PanelCache>,
+    /// Per primitive of this frame: shown from the cache (empty: the frame does not use it).
+    cached: Vec<bool>,
+    /// A texture changed since the cache was drawn.
+    textures_changed: bool,
+    /// How many frames drew some of the cache again, and how many pixels in all.
+    cache_draws: (u64, u64),
 }
 
 /// Bytes of one [`egui::epaint::Vertex`]: position, texture coordinate (two floats each) and an
@@ -138,7 +151,13 @@ impl UiPainter {
             bind_group_layouts: &[Some(&screen_layout), Some(&texture_layout)],
             immediate_size: 0,
         });
-        let pipeline = ui_pipeline(device, &module, &layout, target);
+        let clear_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ui clear"),
+            bind_group_layouts: &[Some(&screen_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = ui_pipeline(device, &module, &layout, target, Draw::Meshes);
+        let blit = ui_pipeline(device, &module, &layout, target, Draw::Blit);
         let screen_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ui screen"),
             size: 16,
@@ -154,7 +173,12 @@ impl UiPainter {
             }],
         });
         UiPainter {
+            target,
+            module,
+            layout,
+            clear_layout,
             pipeline,
+            blit,
             texture_layout,
             screen_buffer,
             screen_bind,
@@ -164,7 +188,17 @@ impl UiPainter {
             vertices: None,
             indices: None,
             ranges: Vec::new(),
+            cache: None,
+            cached: Vec::new(),
+            textures_changed: true,
+            cache_draws: (0, 0),
         }
+    }
+
+    /// How many frames drew some of the panel cache again, and how many pixels they drew in
+    /// all (the rest of the frames showed it as it was).
+    pub fn cache_draws(&self) -> (u64, u64) {
+        self.cache_draws
     }
 
     /// How many textures egui has given it (its font atlas and any images).
@@ -182,6 +216,9 @@ impl UiPainter {
     ) {
         for id in self.to_free.drain(..) {
             self.textures.remove(&id);
+        }
+        if !delta.set.is_empty() {
+            self.textures_changed = true;
         }
         for (id, deltas) in &delta.set {
             for d in deltas {
@@ -398,7 +435,129 @@ impl UiPainter {
                 }
             }
         }
+        self.draw_cache(device, encoder, prims, screen);
         callbacks
+    }
+
+    /// Decides which meshes this frame shows from the panel cache and draws the cache again
+    /// where they changed.
+    fn draw_cache(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        prims: &[ClippedPrimitive],
+        screen: &ScreenDescriptor,
+    ) {
+        self.cached.clear();
+        let size = screen.size_in_pixels;
+        let ppp = screen.pixels_per_point;
+        let Some((extents, cached)) = cache::plan(prims, ppp, size) else {
+            return;
+        };
+        if self.cache.as_ref().is_none_or(|c| c.size != size) {
+            let sampler = self
+                .samplers
+                .entry(egui::TextureOptions::NEAREST)
+                .or_insert_with(|| make_sampler(device, egui::TextureOptions::NEAREST));
+            let parts = CacheParts {
+                module: &self.module,
+                layout: &self.layout,
+                clear_layout: &self.clear_layout,
+                texture_layout: &self.texture_layout,
+                sampler,
+            };
+            self.cache = Some(PanelCache::new(device, &parts, self.target.color, size));
+        }
+        let keys = cache::keys(prims, &extents, &cached, ppp, size);
+        let changed = std::mem::take(&mut self.textures_changed);
+        let rects = match self.cache.as_mut() {
+            Some(c) => {
+                if changed {
+                    c.invalidate();
+                }
+                c.dirty(keys)
+            }
+            None => return,
+        };
+        if let (false, Some(c)) = (rects.is_empty(), self.cache.as_ref()) {
+            self.cache_draws.0 += 1;
+            self.cache_draws.1 += rects
+                .iter()
+                .map(|r| u64::from(r[2] - r[0]) * u64::from(r[3] - r[1]))
+                .sum::<u64>();
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ui cache"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &c.view,
+                    resolve_target: None,
+                    depth_slice: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            for r in &rects {
+                self.draw_cached_in(&mut pass, c, *r, prims, &extents, &cached, ppp, size);
+            }
+        }
+        self.cached = cached;
+    }
+
+    /// Empties `rect` of the cache and draws the cached meshes that reach into it, cut to it.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_cached_in(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        c: &PanelCache,
+        rect: PxRect,
+        prims: &[ClippedPrimitive],
+        extents: &[Option<PxRect>],
+        cached: &[bool],
+        ppp: f32,
+        size: [u32; 2],
+    ) {
+        let Some(whole) = cache::cut(rect, [0, 0, size[0], size[1]]) else {
+            return;
+        };
+        pass.set_scissor_rect(whole[0], whole[1], whole[2], whole[3]);
+        pass.set_pipeline(&c.clear);
+        pass.set_bind_group(0, &self.screen_bind, &[]);
+        pass.draw(0..3, 0..1);
+        let (Some(v), Some(i)) = (&self.vertices, &self.indices) else {
+            return;
+        };
+        pass.set_pipeline(&c.draw);
+        pass.set_vertex_buffer(0, v.slice(..));
+        pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
+        for (k, p) in prims.iter().enumerate() {
+            let (Primitive::Mesh(m), Some(extent), true, Some(Some(range))) =
+                (&p.primitive, extents[k], cached[k], self.ranges.get(k))
+            else {
+                continue;
+            };
+            let (Some(clip), Some(t)) = (
+                pixel_rect(p.clip_rect, ppp, size),
+                self.textures.get(&m.texture_id),
+            ) else {
+                continue;
+            };
+            let clip = [clip[0], clip[1], clip[0] + clip[2], clip[1] + clip[3]];
+            let Some(s) = cache::cut(clip, rect).filter(|_| cache::overlaps(extent, rect)) else {
+                continue;
+            };
+            pass.set_scissor_rect(s[0], s[1], s[2], s[3]);
+            pass.set_bind_group(1, &t.bind, &[]);
+            pass.draw_indexed(
+                range.first_index..range.first_index + range.index_count,
+                range.base_vertex,
+                0..1,
+            );
+        }
     }
 
     /// In the render pass: draws `prims` (the same as given to [`UiPainter::prepare`]), the
@@ -413,7 +572,22 @@ impl UiPainter {
         let [w, h] = screen.size_in_pixels;
         let ppp = screen.pixels_per_point;
         let mut bound = false;
-        for (p, range) in prims.iter().zip(&self.ranges) {
+        let from_cache = match &self.cache {
+            Some(c) if self.cached.len() == prims.len() && c.size == [w, h] => {
+                pass.set_viewport(0.0, 0.0, w as f32, h as f32, 0.0, 1.0);
+                pass.set_scissor_rect(0, 0, w, h);
+                pass.set_pipeline(&self.blit);
+                pass.set_bind_group(0, &self.screen_bind, &[]);
+                pass.set_bind_group(1, &c.bind, &[]);
+                pass.draw(0..3, 0..1);
+                true
+            }
+            _ => false,
+        };
+        for (k, (p, range)) in prims.iter().zip(&self.ranges).enumerate() {
+            if from_cache && self.cached[k] {
+                continue;
+            }
             let Some(clip) = pixel_rect(p.clip_rect, ppp, [w, h]) else {
                 continue;
             };
@@ -470,12 +644,38 @@ impl UiPainter {
     }
 }
 
-/// The pipeline drawing egui's meshes into passes of `target`.
+/// What a pipeline of the painter draws: egui's meshes, or a triangle over the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Draw {
+    /// egui's meshes (`vs_ui`, `fs_ui`), blended.
+    Meshes,
+    /// Emptying the cache (`fs_clear`), replacing what is there.
+    Clear,
+    /// The cache over the target (`fs_blit`), blended.
+    Blit,
+}
+
+/// Premultiplied alpha "over", as egui's colours are.
+const OVER: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+/// A pipeline of the painter into passes of `target`.
 fn ui_pipeline(
     device: &wgpu::Device,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
     target: UiTarget,
+    draw: Draw,
 ) -> wgpu::RenderPipeline {
     let constants = [(
         "LINEAR_TARGET",
@@ -485,20 +685,26 @@ fn ui_pipeline(
         constants: &constants,
         ..Default::default()
     };
+    let meshes = [Some(wgpu::VertexBufferLayout {
+        array_stride: VERTEX_BYTES,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![
+            0 => Float32x2, 1 => Float32x2, 2 => Uint32
+        ],
+    })];
+    let (vs, fs, buffers, blend): (_, _, &[_], _) = match draw {
+        Draw::Meshes => ("vs_ui", "fs_ui", &meshes, Some(OVER)),
+        Draw::Clear => ("vs_full", "fs_clear", &[], None),
+        Draw::Blit => ("vs_full", "fs_blit", &[], Some(OVER)),
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("ui"),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("vs_ui"),
+            entry_point: Some(vs),
             compilation_options: options.clone(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: VERTEX_BYTES,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![
-                    0 => Float32x2, 1 => Float32x2, 2 => Uint32
-                ],
-            })],
+            buffers,
         },
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
@@ -519,23 +725,11 @@ fn ui_pipeline(
         },
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some("fs_ui"),
+            entry_point: Some(fs),
             compilation_options: options,
             targets: &[Some(wgpu::ColorTargetState {
                 format: target.color,
-                // Premultiplied alpha, as egui's colours are.
-                blend: Some(wgpu::BlendState {
-                    color: wgpu::BlendComponent {
-                        src_factor: wgpu::BlendFactor::One,
-                        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                        operation: wgpu::BlendOperation::Add,
-                    },
-                    alpha: wgpu::BlendComponent {
-                        src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
-                        dst_factor: wgpu::BlendFactor::One,
-                        operation: wgpu::BlendOperation::Add,
-                    },
-                }),
+                blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
@@ -614,13 +808,6 @@ fn ensure_buffer(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_ui_shader_validates_through_naga() {
-        if let Err(e) = crate::render::shaders::validate_source(SHADER_FILE, SHADER) {
-            panic!("{e}");
-        }
-    }
 
     #[test]
     fn clip_rectangles_become_whole_pixels_inside_the_target() {
