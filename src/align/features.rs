@@ -218,18 +218,28 @@ fn log_mel(spectra: &Spectra, warp: f64) -> Vec<[f64; FILTERS]> {
 }
 
 fn dct(energies: &[f64; FILTERS]) -> [f64; CEPS] {
+    let basis = dct_basis();
     let mut c = [0.0f64; CEPS];
-    for (k, ck) in c.iter_mut().enumerate() {
-        *ck = energies
-            .iter()
-            .enumerate()
-            .map(|(n, e)| {
-                e * (std::f64::consts::PI * k as f64 * (n as f64 + 0.5) / FILTERS as f64).cos()
-            })
-            .sum::<f64>()
+    for (ck, row) in c.iter_mut().zip(basis) {
+        *ck = energies.iter().zip(row).map(|(e, b)| e * b).sum::<f64>()
             * (2.0 / FILTERS as f64).sqrt();
     }
     c
+}
+
+/// The DCT-II's cosines, cos(π k (n + ½) / FILTERS) for each cepstrum k and filter n, worked out
+/// once: computed afresh they were a quarter of an alignment's time (338 a frame, five warps).
+fn dct_basis() -> &'static [[f64; FILTERS]; CEPS] {
+    static BASIS: std::sync::OnceLock<[[f64; FILTERS]; CEPS]> = std::sync::OnceLock::new();
+    BASIS.get_or_init(|| {
+        let mut b = [[0.0; FILTERS]; CEPS];
+        for (k, row) in b.iter_mut().enumerate() {
+            for (n, v) in row.iter_mut().enumerate() {
+                *v = (std::f64::consts::PI * k as f64 * (n as f64 + 0.5) / FILTERS as f64).cos();
+            }
+        }
+        b
+    })
 }
 
 /// The features of `samples` (mono at [`RATE`]) every `hop_ms`, with the mel filters scaled by
