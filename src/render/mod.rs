@@ -50,6 +50,9 @@ mod look;
 mod normals;
 mod offscreen;
 mod pipelines;
+/// For the app's egui painter, whose texture bindings are laid out as the renderer's.
+#[cfg(feature = "app")]
+pub(crate) use pipelines::{sampler_entry, texture_entry};
 #[cfg(any(test, feature = "test-support"))]
 mod procedural;
 pub mod quality;

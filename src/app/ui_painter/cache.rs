@@ -11,7 +11,7 @@
 //! blended over the target give what their triangles blended one by one would (up to 8-bit
 //! rounding where they are translucent).
 
-use super::{pixel_rect, ui_pipeline, Draw, UiTarget};
+use super::{pixel_rect, texture_bind, ui_pipeline, Draw, UiTarget};
 use egui::epaint::{ClippedPrimitive, Mesh, Primitive};
 use std::collections::HashSet;
 use std::hash::{Hash, Hasher};
@@ -77,20 +77,7 @@ impl PanelCache {
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ui cache"),
-            layout: parts.texture_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(parts.sampler),
-                },
-            ],
-        });
+        let bind = texture_bind(device, parts.texture_layout, &view, parts.sampler);
         let target = UiTarget {
             color,
             depth: None,

@@ -17,6 +17,7 @@
 
 mod cache;
 
+use crate::render::{sampler_entry, texture_entry};
 use cache::{CacheParts, PanelCache, PxRect};
 use egui::epaint::{ClippedPrimitive, Primitive, TextureId};
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
@@ -127,24 +128,7 @@ impl UiPainter {
         });
         let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ui texture"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            entries: &[texture_entry(0), sampler_entry(1)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ui"),
@@ -344,20 +328,7 @@ impl UiPainter {
             .entry(options)
             .or_insert_with(|| make_sampler(device, options));
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ui texture"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(sampler),
-                },
-            ],
-        })
+        texture_bind(device, layout, &view, sampler)
     }
 
     /// Before the render pass: uploads the frame's vertices, indices and screen size, and runs
@@ -550,13 +521,7 @@ impl UiPainter {
             let Some(s) = cache::cut(clip, rect).filter(|_| cache::overlaps(extent, rect)) else {
                 continue;
             };
-            pass.set_scissor_rect(s[0], s[1], s[2], s[3]);
-            pass.set_bind_group(1, &t.bind, &[]);
-            pass.draw_indexed(
-                range.first_index..range.first_index + range.index_count,
-                range.base_vertex,
-                0..1,
-            );
+            draw_mesh(pass, s, &t.bind, range);
         }
     }
 
@@ -612,13 +577,7 @@ impl UiPainter {
                         pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
                         bound = true;
                     }
-                    pass.set_scissor_rect(clip[0], clip[1], clip[2], clip[3]);
-                    pass.set_bind_group(1, &t.bind, &[]);
-                    pass.draw_indexed(
-                        range.first_index..range.first_index + range.index_count,
-                        range.base_vertex,
-                        0..1,
-                    );
+                    draw_mesh(pass, clip, &t.bind, range);
                 }
                 Primitive::Callback(cb) => {
                     let Some(c) = cb.callback.downcast_ref::<UiCallback>() else {
@@ -736,6 +695,45 @@ fn ui_pipeline(
         multiview_mask: None,
         cache: None,
     })
+}
+
+/// A texture and its sampler as the painter's shader reads them.
+fn texture_bind(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    view: &wgpu::TextureView,
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ui texture"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            },
+        ],
+    })
+}
+
+/// One mesh of the frame's buffers, cut to `scissor` (x, y, width, height), with its texture.
+fn draw_mesh(
+    pass: &mut wgpu::RenderPass<'_>,
+    scissor: [u32; 4],
+    texture: &wgpu::BindGroup,
+    range: &MeshRange,
+) {
+    pass.set_scissor_rect(scissor[0], scissor[1], scissor[2], scissor[3]);
+    pass.set_bind_group(1, texture, &[]);
+    pass.draw_indexed(
+        range.first_index..range.first_index + range.index_count,
+        range.base_vertex,
+        0..1,
+    );
 }
 
 /// The target's size in points.
