@@ -1,13 +1,14 @@
-//! The face in the central panel: an egui-wgpu paint callback that records the renderer's frame
-//! into egui's own render pass, and the orbit/zoom camera driven by the mouse.
+//! The face in the central panel: a paint callback (a [`super::ui_painter::UiCallback`], run by
+//! the app's egui painter inside eframe's render pass) that records the renderer's frame, and
+//! the orbit/zoom camera driven by the mouse.
 //!
 //! The [`Renderer`] lives in egui-wgpu's callback resources (inserted once by
 //! [`install_renderer`]); each frame the UI builds a [`FaceCallback`] holding that frame's
 //! [`FrameState`], [`View`] and quality tier. Its `prepare` switches the renderer to the tier
 //! and runs [`Renderer::prepare`] (CPU work, uploads, the shadow and scene passes into the
 //! face image, in egui's command encoder; nothing when the frame is the one drawn last), and
-//! its `paint` runs [`Renderer::paint`] (the face image, upscaled) into the pass egui is
-//! drawing, whose viewport egui-wgpu has set to the callback's rectangle.
+//! its `paint` runs [`Renderer::paint`] (the face image, upscaled) into the window's pass, whose
+//! viewport the painter has set to the callback's rectangle.
 
 use crate::render::{
     Camera, CameraPreset, FrameState, HeadMesh, Look, QualityTier, Renderer, View, ViewMode,

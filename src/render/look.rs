@@ -405,6 +405,19 @@ pub struct SurfaceLook {
     pub wrap: f32,
 }
 
+impl SurfaceLook {
+    /// The surface part of a richer look (teeth, hair), whose file tables keep these four keys
+    /// beside their own.
+    fn of(color_srgb: [f32; 3], roughness: f32, specular: f32, wrap: f32) -> SurfaceLook {
+        SurfaceLook {
+            color_srgb,
+            roughness,
+            specular,
+            wrap,
+        }
+    }
+}
+
 /// Teeth: enamel, the gum above the crowns, the gaps between the teeth and the translucent
 /// biting edge. Heights are measured from each row's biting edge at the midline, positions
 /// across the face (`x`) from the midline.
@@ -442,12 +455,7 @@ pub struct TeethLook {
 impl TeethLook {
     /// Its surface part (the enamel).
     pub fn surface(&self) -> SurfaceLook {
-        SurfaceLook {
-            color_srgb: self.color_srgb,
-            roughness: self.roughness,
-            specular: self.specular,
-            wrap: self.wrap,
-        }
+        SurfaceLook::of(self.color_srgb, self.roughness, self.specular, self.wrap)
     }
 }
 
@@ -472,12 +480,7 @@ pub struct HairLook {
 impl HairLook {
     /// Its surface part.
     pub fn surface(&self) -> SurfaceLook {
-        SurfaceLook {
-            color_srgb: self.color_srgb,
-            roughness: self.roughness,
-            specular: self.specular,
-            wrap: self.wrap,
-        }
+        SurfaceLook::of(self.color_srgb, self.roughness, self.specular, self.wrap)
     }
 }
 

@@ -185,11 +185,6 @@ impl UiPainter {
         self.cache_draws
     }
 
-    /// How many textures egui has given it (its font atlas and any images).
-    pub fn texture_count(&self) -> usize {
-        self.textures.len()
-    }
-
     /// Takes egui's texture changes of a frame: new and changed textures now, freed ones at
     /// the next frame (after this frame has painted with them).
     pub fn update_textures(
@@ -368,21 +363,29 @@ impl UiPainter {
             index_count as u64 * 4,
             wgpu::BufferUsages::INDEX,
         );
-        let mut vertex_bytes: Vec<u8> = Vec::with_capacity(vertex_count * VERTEX_BYTES as usize);
-        let mut index_words: Vec<u32> = Vec::with_capacity(index_count);
+        // Each mesh straight into the buffers at its place (no copy of the whole frame first).
+        let (mut first_vertex, mut first_index) = (0u64, 0u64);
         let mut callbacks = Vec::new();
         self.ranges.clear();
         for p in prims {
             match &p.primitive {
                 Primitive::Mesh(m) => {
-                    let base = vertex_bytes.len() / VERTEX_BYTES as usize;
-                    let range = i32::try_from(base).ok().map(|base_vertex| MeshRange {
-                        base_vertex,
-                        first_index: index_words.len() as u32,
-                        index_count: m.indices.len() as u32,
-                    });
-                    vertex_bytes.extend_from_slice(bytemuck::cast_slice(&m.vertices));
-                    index_words.extend_from_slice(&m.indices);
+                    let range = i32::try_from(first_vertex)
+                        .ok()
+                        .map(|base_vertex| MeshRange {
+                            base_vertex,
+                            first_index: first_index as u32,
+                            index_count: m.indices.len() as u32,
+                        });
+                    if let (Some(v), false) = (&self.vertices, m.vertices.is_empty()) {
+                        let bytes: &[u8] = bytemuck::cast_slice(&m.vertices);
+                        queue.write_buffer(v, first_vertex * VERTEX_BYTES, bytes);
+                    }
+                    if let (Some(i), false) = (&self.indices, m.indices.is_empty()) {
+                        queue.write_buffer(i, first_index * 4, bytemuck::cast_slice(&m.indices));
+                    }
+                    first_vertex += m.vertices.len() as u64;
+                    first_index += m.indices.len() as u64;
                     self.ranges.push(range);
                 }
                 Primitive::Callback(cb) => {
@@ -392,12 +395,6 @@ impl UiPainter {
                     }
                 }
             }
-        }
-        if let (Some(v), false) = (&self.vertices, vertex_bytes.is_empty()) {
-            queue.write_buffer(v, 0, &vertex_bytes);
-        }
-        if let (Some(i), false) = (&self.indices, index_words.is_empty()) {
-            queue.write_buffer(i, 0, bytemuck::cast_slice(&index_words));
         }
         for p in prims {
             if let Primitive::Callback(cb) = &p.primitive {
@@ -762,6 +759,8 @@ fn viewport_rect(rect: egui::Rect, ppp: f32, size: [u32; 2]) -> Option<[f32; 4]>
     pixel_rect(rect, ppp, size).map(|r| r.map(|v| v as f32))
 }
 
+/// The sampler for egui's texture options. Textures have no mip levels (egui's mipmap option is
+/// not honoured; nothing in the app asks for it), so minification is the filter it names.
 fn make_sampler(device: &wgpu::Device, options: egui::TextureOptions) -> wgpu::Sampler {
     let filter = |f: egui::TextureFilter| match f {
         egui::TextureFilter::Nearest => wgpu::FilterMode::Nearest,
