@@ -65,6 +65,9 @@ impl NestedUi {
         if self.wired_to.as_ref() != Some(&octx) {
             // The outer context zooms nothing of its own (the inner one zooms the app).
             octx.options_mut(|o| o.zoom_with_keyboard = false);
+            // Requests made between frames (a screenshot's callback, another thread) wake the
+            // window through this; those made during a frame come back in its output below, as
+            // eframe itself schedules its frames.
             let wake = octx.clone();
             self.ctx
                 .set_request_repaint_callback(move |info| wake.request_repaint_after(info.delay));
