@@ -109,7 +109,7 @@ pub fn track_pitch(samples: &[f32], sample_rate: u32, config: &PitchConfig) -> V
         for (tau, d) in diff.iter_mut().enumerate().skip(1) {
             let a = &samples[w0 - tau / 2..w0 - tau / 2 + window];
             let b = &samples[w0 + (tau - tau / 2)..w0 + (tau - tau / 2) + window];
-            *d = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+            *d = squared_distance(a, b);
         }
         // Cumulative mean normalised difference.
         cmnd[0] = 1.0;
@@ -164,6 +164,27 @@ pub fn track_pitch(samples: &[f32], sample_rate: u32, config: &PitchConfig) -> V
         centre += hop;
     }
     frames
+}
+
+/// The sum of squared differences of two equally long runs of samples, in eight interleaved
+/// partial sums (which the compiler keeps in vector registers; one running sum would have to
+/// add every term in turn).
+fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let (a8, b8) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = a8
+        .remainder()
+        .iter()
+        .zip(b8.remainder())
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum();
+    for (x, y) in a8.zip(b8) {
+        for k in 0..8 {
+            let d = x[k] - y[k];
+            lanes[k] += d * d;
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
 }
 
 /// A change between voiced and unvoiced found by [`voicing_changes`].
