@@ -20,6 +20,7 @@ use talking_head::speech::Phone;
 struct Reference {
     text: String,
     phones: Vec<(String, f64, f64)>,
+    words: Vec<(String, f64, f64)>,
 }
 
 fn data(name: &str) -> PathBuf {
@@ -251,6 +252,51 @@ fn a_pause_the_speaker_makes_becomes_a_pause() {
         .expect("next");
     assert_eq!(next.phone.name(), "s");
     assert!(next.end_s - next.start_s < 0.3);
+}
+
+#[test]
+fn a_pause_goes_to_the_word_boundary_where_the_speaker_made_it() {
+    // Silence put in before "helps" and before "to" ("A pot of tea | helps | to pass ..."):
+    // the first warping absorbs a pause by stretching the words next to it over the silence,
+    // so two or three word boundaries map almost equally near it. The pause must go where it
+    // was made, and the word after it must start where the speech resumes, with its own length.
+    let r = reference("espeak-16.ogg");
+    let rec = read_audio(&data("espeak-16.ogg")).expect("decode").mono();
+    let aligner = Aligner::open("kal").expect("voice");
+    for word in ["helps", "to"] {
+        let k = r.words.iter().position(|w| w.0 == word).expect("the word");
+        let (cut_s, length_s) = (r.words[k].1, r.words[k].2 - r.words[k].1);
+        let cut = (cut_s * f64::from(rec.sample_rate)) as usize;
+        let mut samples = rec.samples[..cut].to_vec();
+        samples.extend(std::iter::repeat_n(0.0, rec.sample_rate as usize * 2 / 5));
+        samples.extend_from_slice(&rec.samples[cut..]);
+        let paused = Pcm {
+            sample_rate: rec.sample_rate,
+            samples,
+        };
+        let a = aligner.align(&paused, &r.text).expect("align");
+        let resumed_s = cut_s + 0.4;
+        let pause = a
+            .phones
+            .iter()
+            .find(|p| p.phone.name() == "pau" && p.start_s > 0.2 && p.end_s < a.duration_s - 0.3)
+            .expect("an inner pause");
+        assert!(
+            (pause.start_s - cut_s).abs() < 0.06 && (pause.end_s - resumed_s).abs() < 0.06,
+            "before {word}: pause {:.3}-{:.3}, inserted {cut_s:.3}-{resumed_s:.3}",
+            pause.start_s,
+            pause.end_s,
+        );
+        let w = &a.words[k];
+        assert_eq!(w.text, word);
+        assert!(
+            (w.start_s - resumed_s).abs() < 0.04 && w.end_s - w.start_s > 0.6 * length_s,
+            "\"{word}\" at {:.3}-{:.3}; spoken at {resumed_s:.3}-{:.3}",
+            w.start_s,
+            w.end_s,
+            resumed_s + length_s
+        );
+    }
 }
 
 #[test]

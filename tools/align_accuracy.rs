@@ -8,7 +8,9 @@
 //!
 //!     cargo run --release --example align_accuracy -- DIR [--voices slt,ked] [--sentences 11-20]
 //!         [--voice kal] [--no-refine] [--detail] [--warps 0.9,1.0,1.1] [--hop 5]
-//!         [--voicing-weight 2] [--exclude-into p,t,k]
+//!         [--voicing-weight 2] [--exclude-into p,t,k] [--reest-iterations 2]
+//!         [--by-class] [--reest-reach 60] [--reest-states 3] [--reest-blend 0.5]
+//!         [--reest-energy 1]
 //!
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
@@ -39,6 +41,8 @@ struct Options {
     hop_ms: Option<f64>,
     voicing_weight: Option<f32>,
     exclude_into: Vec<String>,
+    reestimation: Vec<(String, f64)>,
+    by_class: bool,
 }
 
 fn options() -> Result<Options, String> {
@@ -54,6 +58,8 @@ fn options() -> Result<Options, String> {
         hop_ms: None,
         voicing_weight: None,
         exclude_into: Vec::new(),
+        reestimation: Vec::new(),
+        by_class: false,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -97,6 +103,16 @@ fn options() -> Result<Options, String> {
                 o.hop_ms = Some(h.parse().map_err(|_| "bad --hop")?);
             }
             "--detail" => o.detail = true,
+            "--by-class" => {
+                o.detail = true;
+                o.by_class = true
+            }
+            "--reest-iterations" | "--reest-reach" | "--reest-states" | "--reest-blend"
+            | "--reest-energy" => {
+                let v = args.next().ok_or("a --reest- option needs a number")?;
+                let v: f64 = v.parse().map_err(|_| format!("bad {a}"))?;
+                o.reestimation.push((a.clone(), v));
+            }
             _ => o.dir = PathBuf::from(a),
         }
     }
@@ -198,6 +214,16 @@ fn main() -> Result<(), String> {
     if let Some(w) = o.voicing_weight {
         aligner.config.voicing_weight = w;
     }
+    for (name, v) in &o.reestimation {
+        let r = &mut aligner.config.reestimation;
+        match name.as_str() {
+            "--reest-iterations" => r.iterations = *v as usize,
+            "--reest-reach" => r.reach_ms = *v,
+            "--reest-states" => r.states = *v as usize,
+            "--reest-blend" => r.blend = *v,
+            _ => r.energy_weight = *v as f32,
+        }
+    }
     if let Some(h) = o.hop_ms {
         aligner.config.hop_ms = h;
     }
@@ -218,7 +244,12 @@ fn main() -> Result<(), String> {
                 .map_err(|e| format!("{}: {e}", wav.display()))?;
             let (signed, n) = score(&a.phones, reference, &o.exclude_into);
             for &(e, pa, pb) in &signed {
-                let key = format!("{:?}", talking_head::align::refine::cue(pa, pb));
+                let cue = talking_head::align::refine::cue(pa, pb);
+                let key = if o.by_class {
+                    format!("{cue:?} {:?}-{:?}", pa.class(), pb.class())
+                } else {
+                    format!("{cue:?}")
+                };
                 let entry = by_cue.entry(key).or_insert((0usize, 0usize, 0.0f64));
                 entry.0 += 1;
                 entry.1 += usize::from(e.abs() <= 20.0);

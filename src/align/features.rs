@@ -78,6 +78,33 @@ impl Features {
         }
     }
 
+    /// Frames `range` with `count` copies of frame `silence` put in before frame `at`
+    /// (`range.start <= at <= range.end`).
+    pub fn with_silence(
+        &self,
+        range: std::ops::Range<usize>,
+        at: usize,
+        silence: usize,
+        count: usize,
+    ) -> Features {
+        let at = at.clamp(range.start, range.end);
+        let mut values = Vec::with_capacity((range.len() + count) * DIM);
+        let mut energy_db = Vec::with_capacity(range.len() + count);
+        values.extend_from_slice(&self.values[range.start * DIM..at * DIM]);
+        energy_db.extend_from_slice(&self.energy_db[range.start..at]);
+        for _ in 0..count {
+            values.extend_from_slice(self.frame(silence));
+            energy_db.push(self.energy_db[silence]);
+        }
+        values.extend_from_slice(&self.values[at * DIM..range.end * DIM]);
+        energy_db.extend_from_slice(&self.energy_db[at..range.end]);
+        Features {
+            hop_ms: self.hop_ms,
+            values,
+            energy_db,
+        }
+    }
+
     /// Every `factor` frames averaged into one (a coarser time scale for the first pass).
     pub fn downsample(&self, factor: usize) -> Features {
         let factor = factor.max(1);

@@ -18,9 +18,12 @@
 //!    its length, a missing one is inserted), predicted pauses the speaker did not make are
 //!    dropped, the speech is synthesized again and warped again. A pause the speaker makes
 //!    thus becomes a pause, not a stretched phone.
-//! 5. [`refine`]: boundaries between phones of different classes move to the nearest
+//! 5. [`segment`]: phone models made from the recording's own frames where the path put each
+//!    phone, and a forced alignment with them near the path's boundaries; each boundary goes
+//!    half way to where it puts it.
+//! 6. [`refine`]: boundaries between phones of different classes move to the nearest
 //!    spectral change or voicing change of the recording within a few frames.
-//! 6. The result: [`Alignment`], phones and words with start and end times on the recording,
+//! 7. The result: [`Alignment`], phones and words with start and end times on the recording,
 //!    and the documents retimed to the recording, which animate the face in sync with it;
 //!    [`prosody`] puts the speaker's own accents and phrase-final rises into them; [`export`]
 //!    writes JSON and Praat TextGrids.
@@ -42,6 +45,7 @@ pub mod features;
 pub mod layout;
 pub mod prosody;
 pub mod refine;
+pub mod segment;
 
 use crate::audio::resample::resample;
 use crate::emotion::EmotionPoint;
@@ -128,6 +132,8 @@ pub struct AlignConfig {
     /// cost: a vowel of our speech against an unvoiced frame of the recording costs more);
     /// 0 turns it off.
     pub voicing_weight: f32,
+    /// Boundaries found again with phone models made from the recording itself.
+    pub reestimation: segment::Reestimation,
 }
 
 impl Default for AlignConfig {
@@ -143,6 +149,7 @@ impl Default for AlignConfig {
             refine: true,
             min_phone_ms: 10.0,
             voicing_weight: 3.0,
+            reestimation: segment::Reestimation::default(),
         }
     }
 }
@@ -320,7 +327,7 @@ impl Aligner {
         rec.set_voicing(&voicing.periodicity(rec.len(), c.hop_ms), c.voicing_weight);
         let path = self.warp_regions(&rec, &rec_region, &first)?;
         let pauses = silence.pauses(&speech, c);
-        let (docs, inserted) = self.pause_pass(first, &path, &pauses, c);
+        let (docs, inserted) = self.pause_pass(first, &path, &rec, &pauses);
         if inserted > 0 {
             notes.push(format!(
                 "{inserted} pause(s) the speaker made were placed between words"
@@ -329,6 +336,7 @@ impl Aligner {
         let second = self.synthesize(docs)?;
         let path = self.warp_regions(&rec, &rec_region, &second)?;
         let mut bounds = path.boundaries_ms(&second.layout);
+        segment::reestimate(&mut bounds, &second.layout, &rec, &c.reestimation);
         if c.refine {
             refine::refine(&mut bounds, &second.layout, &rec, &voicing);
         }
@@ -433,15 +441,20 @@ impl Aligner {
 
     /// Puts the speaker's pauses at word boundaries and drops predicted pauses the speaker did
     /// not make. Returns the edited documents and how many pauses were inserted.
+    ///
+    /// A pause goes to the word boundary the first path maps nearest to it. Where the path
+    /// absorbed the pause by stretching a short word into it, the boundaries either side of that
+    /// word map almost equally near; then each of them is tried: the synthetic speech around it,
+    /// with as much silence put in there, is warped against the recording around the pause, and
+    /// the cheapest fit wins.
     fn pause_pass(
         &self,
         s: Synthetic,
         path: &RegionPath,
+        rec: &Features,
         pauses: &[(f64, f64)],
-        c: &AlignConfig,
     ) -> (Vec<Document>, usize) {
         let layout = &s.layout;
-        let mut docs = s.docs;
         let words = layout.words.len();
         // Each gap after a word (but the last) on the recording's time-line.
         let gaps: Vec<(f64, f64)> = (0..words.saturating_sub(1))
@@ -453,17 +466,30 @@ impl Aligner {
             .collect();
         let mut wanted: Vec<Option<f64>> = vec![None; gaps.len()];
         for &(ps, pe) in pauses {
-            let nearest = gaps
+            let mut near: Vec<(usize, f64)> = gaps
                 .iter()
                 .enumerate()
                 .map(|(w, &(gs, ge))| (w, interval_distance(ps, pe, gs, ge)))
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            if let Some((w, d)) = nearest {
-                if d <= MAX_PAUSE_SHIFT_MS {
-                    *wanted[w].get_or_insert(0.0) += pe - ps;
-                }
-            }
+                .filter(|&(_, d)| d <= MAX_PAUSE_SHIFT_MS)
+                .collect();
+            near.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let Some(&(nearest, d)) = near.first() else {
+                continue;
+            };
+            let rivals: Vec<usize> = near
+                .iter()
+                .filter(|r| r.1 <= d + RIVAL_GAP_MS)
+                .map(|r| r.0)
+                .collect();
+            let w = if rivals.len() > 1 {
+                self.likeliest_gap(&s, path, rec, (ps, pe), &rivals)
+                    .unwrap_or(nearest)
+            } else {
+                nearest
+            };
+            *wanted[w].get_or_insert(0.0) += pe - ps;
         }
+        let mut docs = s.docs;
         let mut inserted = 0;
         for (w, want) in wanted.iter().enumerate() {
             let had = layout.pause_after(w).is_some();
@@ -478,8 +504,47 @@ impl Aligner {
                 (false, None) => {}
             }
         }
-        let _ = c;
         (docs, inserted)
+    }
+
+    /// Of the word boundaries `rivals`, the one where the pause `ps..pe` (ms on the recording)
+    /// fits the recording best; `None` when none can be tried.
+    fn likeliest_gap(
+        &self,
+        s: &Synthetic,
+        path: &RegionPath,
+        rec: &Features,
+        (ps, pe): (f64, f64),
+        rivals: &[usize],
+    ) -> Option<usize> {
+        let hop = self.config.hop_ms;
+        let frame = |ms: f64| (ms / hop).round().max(0.0) as usize;
+        let region_end = path.rec_start + path.rows.len();
+        let ra = frame(ps - RIVAL_CONTEXT_MS).clamp(path.rec_start, region_end);
+        let rb = frame(pe + RIVAL_CONTEXT_MS).min(region_end);
+        // The synthetic frames the path matches with those: the same words.
+        let sa = frame(path.to_synthetic_ms(ra as f64 * hop) + PAD_MS);
+        let sb = frame(path.to_synthetic_ms(rb as f64 * hop) + PAD_MS).min(s.features.len());
+        if rb < ra + 4 || sb < sa + 4 {
+            return None;
+        }
+        let recording = rec.slice(ra..rb);
+        // A frame of the silent pad before the synthetic speech.
+        let silence = frame(PAD_MS / 2.0);
+        let count = frame(pe - ps);
+        rivals
+            .iter()
+            .filter_map(|&w| {
+                let end = s.layout.slots[s.layout.words[w].last].end_ms;
+                let at = frame(end + PAD_MS);
+                if at <= sa || at >= sb {
+                    return None;
+                }
+                let synthetic = s.features.with_silence(sa..sb, at, silence, count);
+                dtw::warp(&recording, &synthetic).map(|p| (w, p.cost))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(w, _)| w)
     }
 
     fn finish(
@@ -545,6 +610,10 @@ impl Aligner {
 const PAD_MS: f64 = 100.0;
 /// How far (ms) a pause of the recording may lie from the word boundary it is put at.
 const MAX_PAUSE_SHIFT_MS: f64 = 250.0;
+/// Word boundaries this much farther (ms) from a pause than the nearest are tried too.
+const RIVAL_GAP_MS: f64 = 100.0;
+/// The recording either side of a pause that its candidate places are tried on, ms.
+const RIVAL_CONTEXT_MS: f64 = 400.0;
 
 /// How voiced each frame of the synthetic speech (padded) is expected to be, from the class
 /// of the phone under way.
@@ -701,7 +770,6 @@ impl RegionPath {
     }
 
     /// A time of the recording (ms) on the synthetic speech (ms, unpadded).
-    #[allow(dead_code)]
     fn to_synthetic_ms(&self, t_ms: f64) -> f64 {
         let x = t_ms / self.hop_ms - self.rec_start as f64;
         (interpolate(&self.rows, x) + self.syn_start as f64) * self.hop_ms - PAD_MS
