@@ -212,6 +212,19 @@ fn an_mp3_of_the_same_speech_aligns_like_the_wav() {
     assert!(close * 10 >= shifts.len() * 8, "{shifts:?}");
 }
 
+/// `rec` with `seconds` of silence put in at `at_s`.
+fn with_silence(rec: &Pcm, at_s: f64, seconds: f64) -> Pcm {
+    let rate = f64::from(rec.sample_rate);
+    let cut = (at_s * rate) as usize;
+    let mut samples = rec.samples[..cut].to_vec();
+    samples.extend(std::iter::repeat_n(0.0, (seconds * rate).round() as usize));
+    samples.extend_from_slice(&rec.samples[cut..]);
+    Pcm {
+        sample_rate: rec.sample_rate,
+        samples,
+    }
+}
+
 #[test]
 fn a_pause_the_speaker_makes_becomes_a_pause() {
     // The same clip with half a second of silence put into the gap before "straight" (the
@@ -220,14 +233,7 @@ fn a_pause_the_speaker_makes_becomes_a_pause() {
     let rec = read_audio(&data("ked-14.wav")).expect("decode").mono();
     let and = r.phones.iter().position(|p| p.0 == "s").expect("straight");
     let cut_s = r.phones[and].1;
-    let cut = (cut_s * f64::from(rec.sample_rate)) as usize;
-    let mut samples = rec.samples[..cut].to_vec();
-    samples.extend(std::iter::repeat_n(0.0, rec.sample_rate as usize / 2));
-    samples.extend_from_slice(&rec.samples[cut..]);
-    let paused = Pcm {
-        sample_rate: rec.sample_rate,
-        samples,
-    };
+    let paused = with_silence(&rec, cut_s, 0.5);
     let a = Aligner::open("kal")
         .expect("voice")
         .align(&paused, &r.text)
@@ -266,14 +272,7 @@ fn a_pause_goes_to_the_word_boundary_where_the_speaker_made_it() {
     for word in ["helps", "to"] {
         let k = r.words.iter().position(|w| w.0 == word).expect("the word");
         let (cut_s, length_s) = (r.words[k].1, r.words[k].2 - r.words[k].1);
-        let cut = (cut_s * f64::from(rec.sample_rate)) as usize;
-        let mut samples = rec.samples[..cut].to_vec();
-        samples.extend(std::iter::repeat_n(0.0, rec.sample_rate as usize * 2 / 5));
-        samples.extend_from_slice(&rec.samples[cut..]);
-        let paused = Pcm {
-            sample_rate: rec.sample_rate,
-            samples,
-        };
+        let paused = with_silence(&rec, cut_s, 0.4);
         let a = aligner.align(&paused, &r.text).expect("align");
         let resumed_s = cut_s + 0.4;
         let pause = a

@@ -70,10 +70,11 @@ struct Segmentation {
     starts: Vec<usize>,
 }
 
-/// The mean frame of each state of each phone.
+/// The models of a run of phones: the mean frame of every state of every phone, in order
+/// (phone `k`'s state `q` at `k · states + q`), each phone's pooled over all its stretches.
 struct Models {
     states: usize,
-    means: HashMap<Phone, Vec<[f32; D]>>,
+    chain: Vec<[f32; D]>,
 }
 
 impl Models {
@@ -134,20 +135,25 @@ impl Models {
                 .collect();
             means.insert(p, states_means);
         }
-        Models { states, means }
+        // (A phone has no model only when the recording has no frames at all.)
+        let chain = seg
+            .phones
+            .iter()
+            .flat_map(|p| match means.get(p) {
+                Some(m) => m.clone(),
+                None => vec![[0.0; D]; states],
+            })
+            .collect();
+        Models { states, chain }
     }
 
-    /// Squared distance of `frame` to state `q` of phone `p` (0 for a phone with no model,
-    /// which only an empty recording leaves).
-    fn cost(&self, p: Phone, q: usize, frame: &[f32]) -> f32 {
-        match self.means.get(&p) {
-            Some(m) => frame
-                .iter()
-                .zip(&m[q.min(self.states - 1)])
-                .map(|(x, y)| (x - y) * (x - y))
-                .sum(),
-            None => 0.0,
-        }
+    /// Squared distance of `frame` to state `g` of the chain.
+    fn cost(&self, g: usize, frame: &[f32; D]) -> f32 {
+        frame
+            .iter()
+            .zip(&self.chain[g])
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum()
     }
 }
 
@@ -250,10 +256,11 @@ fn viterbi(
     let states = phones * s;
     let mut prev = vec![f32::INFINITY; states];
     let mut cur = vec![f32::INFINITY; states];
-    // For each frame, the first state it may be in and whether each state was entered from
-    // the one before (true) or stayed (false).
+    // For each frame, the first state it may be in and where its row of `entered` starts:
+    // whether each state it may be in was entered from the one before (true) or stayed.
     let mut first_state = Vec::with_capacity(end - begin);
-    let mut entered: Vec<Vec<bool>> = Vec::with_capacity(end - begin);
+    let mut row_start = Vec::with_capacity(end - begin);
+    let mut entered: Vec<bool> = Vec::new();
     let mut k_lo = 0;
     let mut k_hi = 0;
     // The states the previous frame may be in; `prev` holds nothing valid outside them.
@@ -269,25 +276,20 @@ fn viterbi(
             return None;
         }
         let (g_lo, g_hi) = (k_lo * s, k_hi * s);
-        let mut from = vec![false; g_hi - g_lo];
-        for g in g_lo..g_hi {
-            let k = g / s;
-            let q = g % s;
-            let emit = models.cost(path.phones[k], q, frame);
-            let best = if i == begin {
-                if g == 0 {
-                    (0.0, false)
-                } else {
-                    (f32::INFINITY, false)
-                }
+        first_state.push(g_lo);
+        row_start.push(entered.len());
+        let was = |g: usize| {
+            if (live.0..live.1).contains(&g) {
+                prev[g]
             } else {
-                let was = |g: usize| {
-                    if (live.0..live.1).contains(&g) {
-                        prev[g]
-                    } else {
-                        f32::INFINITY
-                    }
-                };
+                f32::INFINITY
+            }
+        };
+        for (g, c) in cur.iter_mut().enumerate().take(g_hi).skip(g_lo) {
+            let (best, from_before) = if i == begin {
+                // Everything starts in the first state.
+                (if g == 0 { 0.0 } else { f32::INFINITY }, false)
+            } else {
                 let stay = was(g);
                 let enter = if g == 0 { f32::INFINITY } else { was(g - 1) };
                 if enter < stay {
@@ -296,11 +298,9 @@ fn viterbi(
                     (stay, false)
                 }
             };
-            cur[g] = best.0 + emit;
-            from[g - g_lo] = best.1;
+            *c = best + models.cost(g, frame);
+            entered.push(from_before);
         }
-        first_state.push(g_lo);
-        entered.push(from);
         live = (g_lo, g_hi);
         std::mem::swap(&mut prev, &mut cur);
     }
@@ -314,7 +314,7 @@ fn viterbi(
     for i in (begin..end).rev() {
         let row = i - begin;
         let local = g.checked_sub(first_state[row])?;
-        if *entered[row].get(local)? {
+        if *entered.get(row_start[row] + local)? {
             if g % s == 0 {
                 starts[g / s] = i;
             }
@@ -345,67 +345,64 @@ mod tests {
         }
     }
 
+    /// `n` frames of one sound with another at frames `other`.
+    fn two_sounds(n: usize, other: std::ops::Range<usize>) -> Vec<[f32; D]> {
+        let frames: Vec<[f32; 2]> = (0..n)
+            .map(|i| {
+                if other.contains(&i) {
+                    [0.0, 2.0]
+                } else {
+                    [2.0, 0.0]
+                }
+            })
+            .collect();
+        features(&frames)
+    }
+
+    /// The segmentation of `rec` into `phones` found with models made from the path's `starts`.
+    fn resegment(
+        rec: &[[f32; D]],
+        phones: &[Phone],
+        starts: &[usize],
+        states: usize,
+        reach: usize,
+    ) -> Option<Vec<usize>> {
+        let seg = Segmentation {
+            phones: phones.to_vec(),
+            starts: starts.to_vec(),
+        };
+        let models = Models::train(&seg, rec, states);
+        viterbi(&seg, &models, rec, reach)
+    }
+
     #[test]
     fn a_boundary_moves_to_where_the_recording_changes() {
         // Forty frames of one sound, then forty of another; the path put the change at frame
         // 34, six frames early.
-        let frames: Vec<[f32; 2]> = (0..80)
-            .map(|i| if i < 40 { [1.0, 0.0] } else { [0.0, 1.0] })
-            .collect();
-        let rec = features(&frames);
-        let seg = Segmentation {
-            phones: vec![Phone::Aa, Phone::Iy],
-            starts: vec![0, 34, 80],
-        };
-        let models = Models::train(&seg, &rec, 1);
-        let found = viterbi(&seg, &models, &rec, 8).expect("a segmentation fits");
-        assert_eq!(found, vec![0, 40, 80]);
+        let rec = two_sounds(80, 40..80);
+        let phones = [Phone::Aa, Phone::Iy];
+        let found = resegment(&rec, &phones, &[0, 34, 80], 1, 8);
+        assert_eq!(found, Some(vec![0, 40, 80]));
         // Out of reach, the boundary stops at the reach.
-        let found = viterbi(&seg, &models, &rec, 3).expect("a segmentation fits");
-        assert_eq!(found, vec![0, 37, 80]);
+        let found = resegment(&rec, &phones, &[0, 34, 80], 1, 3);
+        assert_eq!(found, Some(vec![0, 37, 80]));
     }
 
     #[test]
     fn a_phone_that_comes_twice_is_modelled_once_and_both_are_placed() {
         // a b a, the path's boundaries off by four frames each way.
-        let frames: Vec<[f32; 2]> = (0..90)
-            .map(|i| {
-                if (30..60).contains(&i) {
-                    [0.0, 2.0]
-                } else {
-                    [2.0, 0.0]
-                }
-            })
-            .collect();
-        let rec = features(&frames);
-        let seg = Segmentation {
-            phones: vec![Phone::Aa, Phone::M, Phone::Aa],
-            starts: vec![0, 26, 64, 90],
-        };
-        let models = Models::train(&seg, &rec, 3);
-        let found = viterbi(&seg, &models, &rec, 8).expect("a segmentation fits");
-        assert_eq!(found, vec![0, 30, 60, 90]);
+        let rec = two_sounds(90, 30..60);
+        let phones = [Phone::Aa, Phone::M, Phone::Aa];
+        let found = resegment(&rec, &phones, &[0, 26, 64, 90], 3, 8);
+        assert_eq!(found, Some(vec![0, 30, 60, 90]));
     }
 
     #[test]
     fn a_phone_the_path_gave_no_frames_is_found_where_it_is() {
         // The path left "m" empty at frame 30; it is spoken at 30-45.
-        let frames: Vec<[f32; 2]> = (0..90)
-            .map(|i| {
-                if (30..45).contains(&i) {
-                    [0.0, 2.0]
-                } else {
-                    [2.0, 0.0]
-                }
-            })
-            .collect();
-        let rec = features(&frames);
-        let seg = Segmentation {
-            phones: vec![Phone::Aa, Phone::M, Phone::Iy],
-            starts: vec![0, 30, 30, 90],
-        };
-        let models = Models::train(&seg, &rec, 3);
-        let found = viterbi(&seg, &models, &rec, 20).expect("a segmentation fits");
+        let rec = two_sounds(90, 30..45);
+        let phones = [Phone::Aa, Phone::M, Phone::Iy];
+        let found = resegment(&rec, &phones, &[0, 30, 30, 90], 3, 20).expect("a segmentation");
         // (The next phone's first state, made from frames that were partly "m", may take its
         // last frame.)
         assert_eq!(found[1], 30, "{found:?}");
@@ -415,11 +412,7 @@ mod tests {
     #[test]
     fn too_little_room_leaves_no_segmentation() {
         let rec = features(&[[0.0, 0.0]; 4]);
-        let seg = Segmentation {
-            phones: vec![Phone::Aa, Phone::M, Phone::Aa],
-            starts: vec![0, 1, 2, 4],
-        };
-        let models = Models::train(&seg, &rec, 3);
-        assert!(viterbi(&seg, &models, &rec, 8).is_none());
+        let phones = [Phone::Aa, Phone::M, Phone::Aa];
+        assert_eq!(resegment(&rec, &phones, &[0, 1, 2, 4], 3, 8), None);
     }
 }
