@@ -298,6 +298,70 @@ fn a_pause_goes_to_the_word_boundary_where_the_speaker_made_it() {
     }
 }
 
+/// The pauses inside the speech (not the silence before or after it) of a phone list.
+fn inner_pauses(phones: impl Iterator<Item = (bool, f64, f64)>) -> Vec<(f64, f64)> {
+    let all: Vec<(bool, f64, f64)> = phones.collect();
+    let n = all.len();
+    all.into_iter()
+        .enumerate()
+        .filter(|&(k, (pause, _, _))| pause && k > 0 && k + 1 < n)
+        .map(|(_, (_, a, b))| (a, b))
+        .collect()
+}
+
+#[test]
+fn a_short_pause_between_words_is_a_pause_and_a_stop_closure_is_not() {
+    let aligner = Aligner::open("kal").expect("voice");
+    // As recorded: the pauses the speaker made (ked's 220 ms after "ball"), and none where the
+    // speaker was silent only for a stop's closure ("Kick", "pot", "catch", "pink").
+    for clip in ["slt-12.flac", "ked-14.wav", "espeak-16.ogg"] {
+        let r = reference(clip);
+        let rec = read_audio(&data(clip)).expect("decode").mono();
+        let a = aligner.align(&rec, &r.text).expect("align");
+        let ours = inner_pauses(
+            a.phones
+                .iter()
+                .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
+        );
+        let theirs = inner_pauses(r.phones.iter().map(|p| (p.0 == "pau", p.1, p.2)));
+        assert_eq!(ours.len(), theirs.len(), "{clip}: {ours:?} against {theirs:?}");
+        for (o, t) in ours.iter().zip(&theirs) {
+            assert!(o.0 < t.1 && t.0 < o.1, "{clip}: {ours:?} against {theirs:?}");
+        }
+    }
+    // A pause of 110 ms, shorter than a stop's closure can be in slow speech, where the words
+    // meet at vowels ("tea | helps", "the | evening"): a pause, with the next word starting
+    // where the speech resumes, not a vowel stretched over the silence. (The pause may begin a
+    // little early: the weak end of "the" is as quiet as silence.)
+    let r = reference("espeak-16.ogg");
+    let rec = read_audio(&data("espeak-16.ogg")).expect("decode").mono();
+    for word in ["helps", "evening"] {
+        let k = r.words.iter().position(|w| w.0 == word).expect("the word");
+        let cut_s = r.words[k].1;
+        let resumed_s = cut_s + 0.11;
+        let a = aligner
+            .align(&with_silence(&rec, cut_s, 0.11), &r.text)
+            .expect("align");
+        let pauses = inner_pauses(
+            a.phones
+                .iter()
+                .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
+        );
+        assert!(
+            pauses.len() == 1
+                && (pauses[0].0 - cut_s).abs() < 0.06
+                && (pauses[0].1 - resumed_s).abs() < 0.03,
+            "before {word}: pauses {pauses:?}, silence put in at {cut_s:.3}-{resumed_s:.3}"
+        );
+        let w = &a.words[k];
+        assert!(
+            (w.start_s - resumed_s).abs() < 0.03,
+            "\"{word}\" starts at {:.3}; the speech resumes at {resumed_s:.3}",
+            w.start_s
+        );
+    }
+}
+
 #[test]
 fn recordings_that_cannot_be_the_transcript_are_refused_with_both_durations() {
     let rec = read_audio(&data("ked-14.wav")).expect("decode").mono();

@@ -10,13 +10,16 @@
 //!         [--voice kal] [--no-refine] [--detail] [--warps 0.9,1.0,1.1] [--hop 5]
 //!         [--voicing-weight 2] [--exclude-into p,t,k] [--reest-iterations 2]
 //!         [--by-class] [--reest-reach 60] [--reest-states 3] [--reest-blend 0.5]
-//!         [--reest-energy 1]
+//!         [--reest-energy 1] [--short-pause 80] [--short-pause-reach 70]
 //!
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
 //!
 //! Prints one Markdown table row per voice: boundaries scored (of the reference's), the share
-//! within 20 ms and within 50 ms, mean and median absolute error.
+//! within 20 ms and within 50 ms, mean and median absolute error; and on stderr how many of the
+//! references' pauses inside the speech the aligner found, and how many it found where the
+//! reference has none (a boundary next to a missed or a spurious pause is not scored, so the
+//! shares alone do not show them).
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -43,6 +46,8 @@ struct Options {
     exclude_into: Vec<String>,
     reestimation: Vec<(String, f64)>,
     by_class: bool,
+    short_pause_ms: Option<f64>,
+    short_pause_reach_ms: Option<f64>,
 }
 
 fn options() -> Result<Options, String> {
@@ -60,6 +65,8 @@ fn options() -> Result<Options, String> {
         exclude_into: Vec::new(),
         reestimation: Vec::new(),
         by_class: false,
+        short_pause_ms: None,
+        short_pause_reach_ms: None,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -101,6 +108,15 @@ fn options() -> Result<Options, String> {
             "--hop" => {
                 let h = args.next().ok_or("--hop needs ms")?;
                 o.hop_ms = Some(h.parse().map_err(|_| "bad --hop")?);
+            }
+            "--short-pause" | "--short-pause-reach" => {
+                let v = args.next().ok_or(format!("{a} needs ms"))?;
+                let v: f64 = v.parse().map_err(|_| format!("bad {a}"))?;
+                if a == "--short-pause" {
+                    o.short_pause_ms = Some(v);
+                } else {
+                    o.short_pause_reach_ms = Some(v);
+                }
             }
             "--detail" => o.detail = true,
             "--by-class" => {
@@ -193,6 +209,35 @@ fn score(
     (errors, reference.phones.len().saturating_sub(1))
 }
 
+/// Pauses inside the speech (not the silence before or after it): how many the reference has,
+/// how many of those one of ours overlaps, and how many of ours overlap none of the reference's.
+fn pause_counts(ours: &[AlignedPhone], reference: &Reference) -> (usize, usize, usize) {
+    /// The pauses of a phone list, its first and last entry left out.
+    fn inner(phones: impl ExactSizeIterator<Item = (bool, f64, f64)>) -> Vec<(f64, f64)> {
+        let n = phones.len();
+        phones
+            .enumerate()
+            .filter(|&(k, (pause, _, _))| pause && k > 0 && k + 1 < n)
+            .map(|(_, (_, a, b))| (a, b))
+            .collect()
+    }
+    let ours = inner(
+        ours.iter()
+            .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
+    );
+    let refs = inner(reference.phones.iter().map(|p| (p.0 == "pau", p.1, p.2)));
+    let overlaps = |a: &(f64, f64), b: &(f64, f64)| a.0 < b.1 && b.0 < a.1;
+    let found = refs
+        .iter()
+        .filter(|r| ours.iter().any(|o| overlaps(o, r)))
+        .count();
+    let spurious = ours
+        .iter()
+        .filter(|o| !refs.iter().any(|r| overlaps(o, r)))
+        .count();
+    (refs.len(), found, spurious)
+}
+
 fn clips(dir: &Path, voice: &str, range: (usize, usize)) -> Vec<(PathBuf, Reference)> {
     (range.0..=range.1)
         .filter_map(|n| {
@@ -224,6 +269,12 @@ fn main() -> Result<(), String> {
             _ => r.energy_weight = *v as f32,
         }
     }
+    if let Some(v) = o.short_pause_ms {
+        aligner.config.min_short_pause_ms = v;
+    }
+    if let Some(v) = o.short_pause_reach_ms {
+        aligner.config.short_pause_reach_ms = v;
+    }
     if let Some(h) = o.hop_ms {
         aligner.config.hop_ms = h;
     }
@@ -237,12 +288,17 @@ fn main() -> Result<(), String> {
         let mut by_cue: std::collections::BTreeMap<String, (usize, usize, f64)> =
             Default::default();
         let list = clips(&o.dir, voice, o.sentences);
+        let mut pauses = (0usize, 0usize, 0usize);
         for (wav, reference) in &list {
             let rec = read_audio(wav).map_err(|e| e.to_string())?.mono();
             let a = aligner
                 .align(&rec, &reference.text)
                 .map_err(|e| format!("{}: {e}", wav.display()))?;
             let (signed, n) = score(&a.phones, reference, &o.exclude_into);
+            let (r, f, x) = pause_counts(&a.phones, reference);
+            pauses.0 += r;
+            pauses.1 += f;
+            pauses.2 += x;
             for &(e, pa, pb) in &signed {
                 let cue = talking_head::align::refine::cue(pa, pb);
                 let key = if o.by_class {
@@ -290,6 +346,10 @@ fn main() -> Result<(), String> {
             share(50.0),
             all.iter().sum::<f64>() / all.len() as f64,
             all[all.len() / 2]
+        );
+        eprintln!(
+            "{voice}: pauses inside the speech: {} in the references, {} of them found, {} found where there is none",
+            pauses.0, pauses.1, pauses.2
         );
         if o.detail {
             for (cue, (n, within, sum)) in &by_cue {

@@ -12,7 +12,9 @@
 //!    signals at 16 kHz; the recording's mel filters are scaled by the vocal-tract warp that
 //!    aligns it most cheaply (a woman's or a child's voice against our man's).
 //! 3. Silence: the recording's leading and trailing silence is cut off (both signals keep a
-//!    short margin of it), and the pauses the speaker made inside are found by energy.
+//!    short margin of it), and the pauses the speaker made inside are found by energy: a
+//!    silence of 150 ms or more anywhere, a shorter one (80 ms or more beyond the closures our
+//!    voice makes there) only at a word boundary; inside a word it is a stop's closure.
 //! 4. [`dtw`]: a first, slope-constrained warping; then the pause pass: each pause of the
 //!    recording is put at the word boundary the first path maps it to (a predicted pause takes
 //!    its length, a missing one is inserted), predicted pauses the speaker did not make are
@@ -118,6 +120,12 @@ pub struct AlignConfig {
     pub floor_margin_db: f32,
     /// The shortest silence inside the speech that counts as a pause, ms.
     pub min_pause_ms: f64,
+    /// A shorter silence (at least this long, ms) counts as a pause where it lies at a word
+    /// boundary: within [`AlignConfig::short_pause_reach_ms`] of where the first warping puts
+    /// the gap between two words. Inside a word a silence this short is a stop's closure.
+    pub min_short_pause_ms: f64,
+    /// How far (ms) a short pause may lie from the word boundary it is put at.
+    pub short_pause_reach_ms: f64,
     /// Silence kept on both signals either side of the speech, ms.
     pub margin_ms: f64,
     /// The recording's speech may last between 1/`max_ratio` and `max_ratio` times our voice's.
@@ -143,6 +151,8 @@ impl Default for AlignConfig {
             silence_db: 40.0,
             floor_margin_db: 10.0,
             min_pause_ms: 150.0,
+            min_short_pause_ms: 80.0,
+            short_pause_reach_ms: 70.0,
             margin_ms: 40.0,
             max_ratio: 2.5,
             warps: vec![0.9, 1.0, 1.1, 1.2, 1.3],
@@ -465,17 +475,39 @@ impl Aligner {
             })
             .collect();
         let mut wanted: Vec<Option<f64>> = vec![None; gaps.len()];
+        let c = &self.config;
+        let synthetic_silence = SilenceMap::new(&s.features, c);
         for &(ps, pe) in pauses {
+            let short = pe - ps < c.min_pause_ms;
+            let reach = if short {
+                c.short_pause_reach_ms
+            } else {
+                MAX_PAUSE_SHIFT_MS
+            };
             let mut near: Vec<(usize, f64)> = gaps
                 .iter()
                 .enumerate()
                 .map(|(w, &(gs, ge))| (w, interval_distance(ps, pe, gs, ge)))
-                .filter(|&(_, d)| d <= MAX_PAUSE_SHIFT_MS)
+                .filter(|&(_, d)| d <= reach)
                 .collect();
             near.sort_by(|a, b| a.1.total_cmp(&b.1));
             let Some(&(nearest, d)) = near.first() else {
                 continue;
             };
+            if short {
+                // The silence our voice makes there itself (the closures of stops either side
+                // of the boundary) does not make a pause; what the speaker adds to it may.
+                let explained = [layout.words[nearest].last, layout.words[nearest + 1].first]
+                    .iter()
+                    .map(|&k| {
+                        let slot = &layout.slots[k];
+                        synthetic_silence.silent_ms(slot.start_ms + PAD_MS, slot.end_ms + PAD_MS)
+                    })
+                    .sum::<f64>();
+                if pe - ps - explained < c.min_short_pause_ms {
+                    continue;
+                }
+            }
             let rivals: Vec<usize> = near
                 .iter()
                 .filter(|r| r.1 <= d + RIVAL_GAP_MS)
@@ -710,6 +742,13 @@ impl SilenceMap {
         }
     }
 
+    /// How much of `start_ms..end_ms` is silent, ms.
+    fn silent_ms(&self, start_ms: f64, end_ms: f64) -> f64 {
+        let frame = |ms: f64| ((ms / self.hop_ms).round().max(0.0) as usize).min(self.silent.len());
+        let (a, b) = (frame(start_ms), frame(end_ms));
+        self.silent[a..b.max(a)].iter().filter(|s| **s).count() as f64 * self.hop_ms
+    }
+
     /// From the first to the last frame of sound.
     fn speech_region(&self) -> Option<Region> {
         let start = self.silent.iter().position(|s| !s)?;
@@ -717,7 +756,8 @@ impl SilenceMap {
         Some(Region { start, end })
     }
 
-    /// Silent runs of at least `min_pause_ms` inside the speech, as (start, end) ms.
+    /// Silent runs inside the speech that may be pauses (at least `min_pause_ms`, or
+    /// `min_short_pause_ms` if that is shorter), as (start, end) ms.
     fn pauses(&self, speech: &Region, c: &AlignConfig) -> Vec<(f64, f64)> {
         let mut out = Vec::new();
         let mut run: Option<usize> = None;
@@ -726,7 +766,7 @@ impl SilenceMap {
                 (true, None) => run = Some(i),
                 (false, Some(s)) => {
                     let (a, b) = (s as f64 * self.hop_ms, i as f64 * self.hop_ms);
-                    if b - a >= c.min_pause_ms {
+                    if b - a >= c.min_pause_ms.min(c.min_short_pause_ms) {
                         out.push((a, b));
                     }
                     run = None;
