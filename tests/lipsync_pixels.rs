@@ -4,7 +4,9 @@
 //! every frame's open-mouth pixels there (the dark inside and the teeth), cross-correlated
 //! with the sound's RMS envelope (20 ms windows, 5 ms hops), line up within ±20 ms with a
 //! correlation of at least 0.3: neutral, in joy and in sadness; at an x-fast rate the mouth
-//! leads by 25 ms (an ignored test keeps that goal).
+//! leads by 25 ms (an ignored test keeps that goal). The same holds for a recorded voice that
+//! is not ours, aligned with its transcript (`record --audio`); for two faster voices it is not
+//! reached yet (an ignored test).
 //! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
 
 mod common;
@@ -110,6 +112,40 @@ fn the_mouth_in_the_pixels_meets_the_sound_within_20_ms() {
         ("neutral", vec![TEXT]),
         ("joy", vec![TEXT, "--emotion", "joy"]),
         ("sadness", vec![TEXT, "--emotion", "sadness"]),
+    ]);
+}
+
+/// A recording of the two sentences, `tests/data/align/VOICE-lipsync.flac` (made by
+/// `tools/make_align_clips.py --test-clips`).
+fn clip(voice: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/align")
+        .join(format!("{voice}-lipsync.flac"));
+    path.to_str().expect("path").to_owned()
+}
+
+/// A voice that is not ours, recorded (`record --audio`): the face is lip-synced from the
+/// recording and its transcript, the recording is the video's sound, and the same measure
+/// holds. Festival's ked diphone voice, a man speaking at about our voice's rate.
+#[test]
+fn a_recorded_voice_that_is_not_ours_too() {
+    let ked = clip("ked");
+    check(&[("ked", vec![TEXT, "--audio", ked.as_str()])]);
+}
+
+/// Faster foreign voices: Festival's HTS slt (a woman, 15 % faster than ked) and espeak-ng
+/// (22 % faster). Not reached: the lags are within 20 ms (-15 and 0 ms) but the correlations
+/// are 0.28 and just under 0.30. The aligner places their phones (and, since short pauses are found, their
+/// pauses) well; what is left is the face at a fast rate, as for our own voice at x-fast: the
+/// short vowels between bilabials ("mama made more", "My mom") barely part the lips in the
+/// pixels, so the mouth misses syllables the sound has.
+#[test]
+#[ignore = "not reached yet: slt and espeak-ng correlate 0.28 and 0.30- at lags within 20 ms"]
+fn faster_recorded_voices_too() {
+    let (slt, espeak) = (clip("slt"), clip("espeak"));
+    check(&[
+        ("slt", vec![TEXT, "--audio", slt.as_str()]),
+        ("espeak-ng", vec![TEXT, "--audio", espeak.as_str()]),
     ]);
 }
 

@@ -23,7 +23,9 @@ Needs Debian festival, festvox-us-slt-hts, festvox-kdlpc16k, festvox-kallpc16k, 
 
 --test-clips makes the few short clips the tests use, from sentences of Harvard list 2 (which
 the aligner was not tuned on), each in another format: slt as FLAC at its own 32 kHz, ked as
-a 16 kHz WAV and an MP3 (ffmpeg, libmp3lame), espeak-ng as 22.05 kHz stereo Ogg Vorbis (sox).
+a 16 kHz WAV and an MP3 (ffmpeg, libmp3lame), espeak-ng as 22.05 kHz stereo Ogg Vorbis (sox);
+and the two sentences of the lip-sync pixel test (tests/lipsync_pixels.rs) spoken by each of
+the three, as FLAC at the voice's own rate.
 """
 
 import argparse
@@ -237,12 +239,21 @@ def write_reference(base, voice, text, phones, words, source):
         f.write("\n")
 
 
+# The two sentences of tests/lipsync_pixels.rs, full of bilabials and open vowels: sentence 0.
+LIPSYNC_TEXT = (
+    "Papa bought a map of the moon, and mama made more jam. "
+    "My mom and dad walked down to the park by the pond."
+)
+
 # (voice, sentence, output name, conversion)
 TEST_CLIPS = [
     ("slt", 12, "slt-12.flac", ["sox", "{wav}", "{out}"]),
     ("ked", 14, "ked-14.wav", ["sox", "{wav}", "-b", "16", "{out}"]),
     ("ked", 14, "ked-14.mp3", ["ffmpeg", "-loglevel", "error", "-y", "-i", "{wav}", "-codec:a", "libmp3lame", "-b:a", "64k", "{out}"]),
     ("espeak", 16, "espeak-16.ogg", ["sox", "{wav}", "-c", "2", "{out}"]),
+    ("slt", 0, "slt-lipsync.flac", ["sox", "{wav}", "{out}"]),
+    ("ked", 0, "ked-lipsync.flac", ["sox", "{wav}", "{out}"]),
+    ("espeak", 0, "espeak-lipsync.flac", ["sox", "{wav}", "{out}"]),
 ]
 
 
@@ -253,7 +264,7 @@ def test_clips(out):
             made = os.path.join(tmp, voice)
             if not os.path.exists(os.path.join(made, f"{n:02d}.json")):
                 os.makedirs(made, exist_ok=True)
-                sentences = read_sentences(f"{n}-{n}")
+                sentences = [(0, LIPSYNC_TEXT)] if n == 0 else read_sentences(f"{n}-{n}")
                 if voice == "espeak":
                     espeak_voice(sentences, made)
                 else:

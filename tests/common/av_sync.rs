@@ -287,7 +287,8 @@ impl PixelTrack {
 }
 
 /// Measures a folder written by `talking-head record` (numbered `frame_*.png` and
-/// `audio.wav`): every frame's open-mouth pixels inside `region`.
+/// `audio.wav`, or the recording it was given): every frame's open-mouth pixels inside
+/// `region`.
 pub fn pixel_track(folder: &Path, fps: f64, region: &MouthRegion) -> PixelTrack {
     let mut frames: Vec<std::path::PathBuf> = std::fs::read_dir(folder)
         .expect("the recording's folder")
@@ -304,7 +305,17 @@ pub fn pixel_track(folder: &Path, fps: f64, region: &MouthRegion) -> PixelTrack 
             region.open_pixels(img.as_raw(), img.width()) as f64
         })
         .collect();
-    let pcm = talking_head::audio::wav::read_wav(&folder.join("audio.wav")).expect("audio.wav");
+    // `audio.wav` for our own voice; a recording the face speaks (`record --audio`) is kept
+    // as it came, `audio.flac`, `audio.mp3`, ...
+    let audio = std::fs::read_dir(folder)
+        .expect("the recording's folder")
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.file_stem().is_some_and(|s| s == "audio"))
+        .expect("the recording's sound");
+    let pcm = talking_head::audio::decode::read_audio(&audio)
+        .expect("the recording's sound decodes")
+        .mono();
     PixelTrack {
         open,
         fps,
