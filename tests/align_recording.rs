@@ -324,9 +324,16 @@ fn a_short_pause_between_words_is_a_pause_and_a_stop_closure_is_not() {
                 .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
         );
         let theirs = inner_pauses(r.phones.iter().map(|p| (p.0 == "pau", p.1, p.2)));
-        assert_eq!(ours.len(), theirs.len(), "{clip}: {ours:?} against {theirs:?}");
+        assert_eq!(
+            ours.len(),
+            theirs.len(),
+            "{clip}: {ours:?} against {theirs:?}"
+        );
         for (o, t) in ours.iter().zip(&theirs) {
-            assert!(o.0 < t.1 && t.0 < o.1, "{clip}: {ours:?} against {theirs:?}");
+            assert!(
+                o.0 < t.1 && t.0 < o.1,
+                "{clip}: {ours:?} against {theirs:?}"
+            );
         }
     }
     // A pause of 110 ms, shorter than a stop's closure can be in slow speech, where the words
