@@ -120,9 +120,11 @@ pub struct AlignConfig {
     pub floor_margin_db: f32,
     /// The shortest silence inside the speech that counts as a pause, ms.
     pub min_pause_ms: f64,
-    /// A shorter silence (at least this long, ms) counts as a pause where it lies at a word
-    /// boundary: within [`AlignConfig::short_pause_reach_ms`] of where the first warping puts
-    /// the gap between two words. Inside a word a silence this short is a stop's closure.
+    /// A shorter silence counts as a pause where it lies at a word boundary (within
+    /// [`AlignConfig::short_pause_reach_ms`] of where the first warping puts the gap between
+    /// two words) and lasts at least this much (ms) longer than the silence our voice makes in
+    /// the phones either side of that gap (the closures of stops). Inside a word a silence this
+    /// short is a stop's closure.
     pub min_short_pause_ms: f64,
     /// How far (ms) a short pause may lie from the word boundary it is put at.
     pub short_pause_reach_ms: f64,
