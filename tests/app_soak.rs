@@ -194,9 +194,12 @@ fn dying_ffmpeg(dir: &std::path::Path) -> std::path::PathBuf {
 }
 
 /// Stops what runs and waits (real time) until speech and recording have ended, drawing frames.
-fn quiesce(h: &mut Harness<'static, App>) {
+/// A recording is cancelled only if `cancel`; otherwise it runs until its ffmpeg dies.
+fn quiesce(h: &mut Harness<'static, App>, cancel: bool) {
     h.state_mut().stop_speaking();
-    h.state_mut().cancel_recording();
+    if cancel {
+        h.state_mut().cancel_recording();
+    }
     let until = Instant::now() + Duration::from_secs(120);
     while (h.state().is_speaking() || h.state().recording().is_some_and(|r| r.is_active()))
         && Instant::now() < until
@@ -208,6 +211,20 @@ fn quiesce(h: &mut Harness<'static, App>) {
     std::thread::sleep(Duration::from_millis(200));
     h.step();
     h.step();
+}
+
+/// A recording that failed says why; each is counted once (`counted` is the number of the
+/// last one counted; a new recording replaces the status).
+fn count_failure(h: &Harness<'static, App>, counts: &mut Counts, counted: &mut u32) {
+    if let Some(talking_head::app::record::RecordStatus::Failed(e)) =
+        h.state().recording().map(|r| r.status())
+    {
+        assert!(e.contains("killed while encoding"), "{e}");
+        if *counted != counts.recordings {
+            *counted = counts.recordings;
+            counts.recordings_failed += 1;
+        }
+    }
 }
 
 #[test]
@@ -366,23 +383,18 @@ fn soak(check_heap: bool) {
         }
         h.step();
         counts.frames += 1;
-        // A recording that failed says why; each is counted once (a new one replaces it).
-        if let Some(talking_head::app::record::RecordStatus::Failed(e)) =
-            h.state().recording().map(|r| r.status())
-        {
-            assert!(e.contains("killed while encoding"), "{e}");
-            if counted_failure != counts.recordings {
-                counted_failure = counts.recordings;
-                counts.recordings_failed += 1;
-            }
-        }
+        count_failure(&h, &mut counts, &mut counted_failure);
         if step >= next_checkpoint {
-            quiesce(&mut h);
+            // A recording meant to fail is not cancelled here but waited for: cancelled at
+            // a checkpoint before its ffmpeg died, it would never fail.
+            quiesce(&mut h, counts.recordings % 2 == 1);
+            count_failure(&h, &mut counts, &mut counted_failure);
             heap.push((step, live_bytes(), uploads.bytes()));
             next_checkpoint += CHECKPOINT_EVERY;
         }
     }
-    quiesce(&mut h);
+    quiesce(&mut h, counts.recordings % 2 == 1);
+    count_failure(&h, &mut counts, &mut counted_failure);
     heap.push((step, live_bytes(), uploads.bytes()));
     let leftovers: Vec<String> = std::fs::read_dir(&folder)
         .expect("the folder")
