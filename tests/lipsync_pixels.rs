@@ -140,7 +140,7 @@ fn a_recorded_voice_that_is_not_ours_too() {
 /// short vowels between bilabials ("mama made more", "My mom") barely part the lips in the
 /// pixels, so the mouth misses syllables the sound has.
 #[test]
-#[ignore = "not reached yet: slt and espeak-ng correlate 0.28 and 0.30- at lags within 20 ms"]
+#[ignore = "not reached yet: slt and espeak-ng correlate 0.28 and just under 0.30 at lags within 20 ms"]
 fn faster_recorded_voices_too() {
     let (slt, espeak) = (clip("slt"), clip("espeak"));
     check(&[
