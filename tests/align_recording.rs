@@ -11,7 +11,7 @@
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use talking_head::align::{AlignError, Aligner};
+use talking_head::align::{AlignError, Aligner, Alignment};
 use talking_head::audio::decode::read_audio;
 use talking_head::speech::synth::Pcm;
 use talking_head::speech::Phone;
@@ -225,6 +225,26 @@ fn with_silence(rec: &Pcm, at_s: f64, seconds: f64) -> Pcm {
     }
 }
 
+/// The pauses inside the speech (not the silence before or after it) of a phone list.
+fn inner_pauses(phones: impl Iterator<Item = (bool, f64, f64)>) -> Vec<(f64, f64)> {
+    let all: Vec<(bool, f64, f64)> = phones.collect();
+    let n = all.len();
+    all.into_iter()
+        .enumerate()
+        .filter(|&(k, (pause, _, _))| pause && k > 0 && k + 1 < n)
+        .map(|(_, (_, a, b))| (a, b))
+        .collect()
+}
+
+/// The pauses inside the speech of an alignment.
+fn our_inner_pauses(a: &Alignment) -> Vec<(f64, f64)> {
+    inner_pauses(
+        a.phones
+            .iter()
+            .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
+    )
+}
+
 #[test]
 fn a_pause_the_speaker_makes_becomes_a_pause() {
     // The same clip with half a second of silence put into the gap before "straight" (the
@@ -238,23 +258,19 @@ fn a_pause_the_speaker_makes_becomes_a_pause() {
         .expect("voice")
         .align(&paused, &r.text)
         .expect("align");
-    let pause = a
-        .phones
-        .iter()
-        .find(|p| p.phone.name() == "pau" && p.start_s > 0.3 && p.end_s < a.duration_s - 0.3)
-        .expect("an inner pause");
+    let pause = *our_inner_pauses(&a).first().expect("an inner pause");
     assert!(
-        (pause.start_s - cut_s).abs() < 0.06 && (pause.end_s - (cut_s + 0.5)).abs() < 0.06,
+        (pause.0 - cut_s).abs() < 0.06 && (pause.1 - (cut_s + 0.5)).abs() < 0.06,
         "pause {:.3}-{:.3}, inserted {cut_s:.3}-{:.3}",
-        pause.start_s,
-        pause.end_s,
+        pause.0,
+        pause.1,
         cut_s + 0.5
     );
     // The phone after it starts where the speech resumes, not stretched over the silence.
     let next = a
         .phones
         .iter()
-        .find(|p| p.start_s >= pause.end_s - 1e-9)
+        .find(|p| p.start_s >= pause.1 - 1e-9)
         .expect("next");
     assert_eq!(next.phone.name(), "s");
     assert!(next.end_s - next.start_s < 0.3);
@@ -275,16 +291,12 @@ fn a_pause_goes_to_the_word_boundary_where_the_speaker_made_it() {
         let paused = with_silence(&rec, cut_s, 0.4);
         let a = aligner.align(&paused, &r.text).expect("align");
         let resumed_s = cut_s + 0.4;
-        let pause = a
-            .phones
-            .iter()
-            .find(|p| p.phone.name() == "pau" && p.start_s > 0.2 && p.end_s < a.duration_s - 0.3)
-            .expect("an inner pause");
+        let pause = *our_inner_pauses(&a).first().expect("an inner pause");
         assert!(
-            (pause.start_s - cut_s).abs() < 0.06 && (pause.end_s - resumed_s).abs() < 0.06,
+            (pause.0 - cut_s).abs() < 0.06 && (pause.1 - resumed_s).abs() < 0.06,
             "before {word}: pause {:.3}-{:.3}, inserted {cut_s:.3}-{resumed_s:.3}",
-            pause.start_s,
-            pause.end_s,
+            pause.0,
+            pause.1,
         );
         let w = &a.words[k];
         assert_eq!(w.text, word);
@@ -298,17 +310,6 @@ fn a_pause_goes_to_the_word_boundary_where_the_speaker_made_it() {
     }
 }
 
-/// The pauses inside the speech (not the silence before or after it) of a phone list.
-fn inner_pauses(phones: impl Iterator<Item = (bool, f64, f64)>) -> Vec<(f64, f64)> {
-    let all: Vec<(bool, f64, f64)> = phones.collect();
-    let n = all.len();
-    all.into_iter()
-        .enumerate()
-        .filter(|&(k, (pause, _, _))| pause && k > 0 && k + 1 < n)
-        .map(|(_, (_, a, b))| (a, b))
-        .collect()
-}
-
 #[test]
 fn a_short_pause_between_words_is_a_pause_and_a_stop_closure_is_not() {
     let aligner = Aligner::open("kal").expect("voice");
@@ -318,11 +319,7 @@ fn a_short_pause_between_words_is_a_pause_and_a_stop_closure_is_not() {
         let r = reference(clip);
         let rec = read_audio(&data(clip)).expect("decode").mono();
         let a = aligner.align(&rec, &r.text).expect("align");
-        let ours = inner_pauses(
-            a.phones
-                .iter()
-                .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
-        );
+        let ours = our_inner_pauses(&a);
         let theirs = inner_pauses(r.phones.iter().map(|p| (p.0 == "pau", p.1, p.2)));
         assert_eq!(
             ours.len(),
@@ -349,11 +346,7 @@ fn a_short_pause_between_words_is_a_pause_and_a_stop_closure_is_not() {
         let a = aligner
             .align(&with_silence(&rec, cut_s, 0.11), &r.text)
             .expect("align");
-        let pauses = inner_pauses(
-            a.phones
-                .iter()
-                .map(|p| (p.phone == Phone::Pau, p.start_s, p.end_s)),
-        );
+        let pauses = our_inner_pauses(&a);
         assert!(
             pauses.len() == 1
                 && (pauses[0].0 - cut_s).abs() < 0.06
