@@ -3,10 +3,9 @@
 //! the mouth's place in the frame comes from the head's landmarks projected by the camera;
 //! every frame's open-mouth pixels there (the dark inside and the teeth), cross-correlated
 //! with the sound's RMS envelope (20 ms windows, 5 ms hops), line up within ±20 ms with a
-//! correlation of at least 0.3: neutral, in joy and in sadness; at an x-fast rate the mouth
-//! leads by 25 ms (an ignored test keeps that goal). The same holds for a recorded voice that
-//! is not ours, aligned with its transcript (`record --audio`); for two faster voices it is not
-//! reached yet (an ignored test).
+//! correlation of at least 0.3: neutral, in joy, in sadness and at an x-fast rate. The same
+//! holds for recorded voices that are not ours, aligned with their transcript
+//! (`record --audio`): one at about our rate and two faster ones.
 //! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
 
 mod common;
@@ -134,13 +133,11 @@ fn a_recorded_voice_that_is_not_ours_too() {
 }
 
 /// Faster foreign voices: Festival's HTS slt (a woman, 15 % faster than ked) and espeak-ng
-/// (22 % faster). Not reached: the lags are within 20 ms (-15 and 0 ms) but the correlations
-/// are 0.28 and just under 0.30. The aligner places their phones (and, since short pauses are found, their
-/// pauses) well; what is left is the face at a fast rate, as for our own voice at x-fast: the
-/// short vowels between bilabials ("mama made more", "My mom") barely part the lips in the
-/// pixels, so the mouth misses syllables the sound has.
+/// (22 % faster). Their short vowels between bilabials ("mama made more", "My mom") open the
+/// mouth because a closure's hold lets the jaw go as fast as it may move after the bilabial
+/// (`opening_per_s` in `assets/visemes.toml`); with a fixed 70 ms fade they stayed nearly shut
+/// and the correlations were 0.28 and 0.30.
 #[test]
-#[ignore = "not reached yet: slt and espeak-ng correlate 0.28 and just under 0.30 at lags within 20 ms"]
 fn faster_recorded_voices_too() {
     let (slt, espeak) = (clip("slt"), clip("espeak"));
     check(&[
@@ -149,13 +146,9 @@ fn faster_recorded_voices_too() {
     ]);
 }
 
-/// At an x-fast rate too. Not reached since the teeth were reseated (they change how the lips
-/// are guarded in the simulation): the mouth in the pixels leads the sound by 25 ms, r 0.39,
-/// with the leads of `assets/visemes.toml` (the correlation at -20 ms is 0.386 against 0.387
-/// at -25 ms). Later leads would bring it inside but put the skin's lip gap outside its window
-/// in neutral and joy (`tests/lipsync_skin.rs`).
+/// At an x-fast rate too (with the fixed 70 ms fade of the closures' holds the mouth led the
+/// sound by 25 ms there, r 0.39: the short vowels opened late and little).
 #[test]
-#[ignore = "not reached yet: at x-fast speech the mouth in the pixels leads the sound by 25 ms"]
 fn at_a_fast_rate_too() {
     let fast = format!("<speak><prosody rate=\"x-fast\">{TEXT}</prosody></speak>");
     check(&[("fast", vec![fast.as_str(), "--input", "ssml"])]);

@@ -32,7 +32,6 @@
 
 use super::AnimationError;
 use crate::controls::{Control, FaceControls};
-use crate::curves::raised_cosine;
 use crate::speech::{Phone, Segment};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -82,24 +81,50 @@ pub struct Closure {
     pub at_most: Vec<(Control, f32)>,
     /// Controls held at or above a value (those that close them).
     pub at_least: Vec<(Control, f32)>,
+    /// How fast the held controls may come to their limits before the hold, in control units
+    /// per ms: before the hold they may lie this much per ms of the time left beyond them.
+    pub closing_per_ms: f64,
+    /// How fast they may leave the limits after the hold, in control units per ms.
+    pub opening_per_ms: f64,
 }
 
+/// Slack at or beyond which a hold constrains nothing: a closure may only hold controls whose
+/// range is at most this wide (the table refuses others).
+pub const HOLD_REACH: f32 = 1.0;
+
 impl Closure {
-    /// Pulls `c` toward the closure's limits with weight `w` in [0, 1] (1: limits hold).
-    pub fn apply(&self, c: &mut FaceControls, w: f32) {
-        if w <= 0.0 {
+    /// How far the held controls may be beyond the limits at t (control units): 0 inside the
+    /// hold (the middle `core` fraction of the segment, but at least half a 25 ms step either
+    /// side of the centre so a sampled frame always falls in it, starting `lead_ms` early and
+    /// ending `lag_ms` late), growing at the closing speed before it and the opening speed
+    /// after it. So the mouth closes for the segment and opens after it as fast as the face
+    /// moves, and no faster: a short vowel between two bilabials still opens, and a control
+    /// never jumps.
+    pub fn slack(&self, t: f64, centre: f64, duration: f64) -> f32 {
+        let half = (duration * self.core / 2.0).max(super::STEP_MS / 2.0);
+        let slack = if t < centre {
+            (centre - t - half - self.lead_ms).max(0.0) * self.closing_per_ms
+        } else {
+            (t - centre - half - self.lag_ms).max(0.0) * self.opening_per_ms
+        };
+        (slack as f32).min(HOLD_REACH)
+    }
+
+    /// Holds `c` within `slack` of the closure's limits (0: at them).
+    pub fn apply(&self, c: &mut FaceControls, slack: f32) {
+        if slack >= HOLD_REACH {
             return;
         }
         for &(ctl, lim) in &self.at_most {
             let v = c.get(ctl);
-            if v > lim {
-                c.set(ctl, if w >= 1.0 { lim } else { v + (lim - v) * w });
+            if v > lim + slack {
+                c.set(ctl, lim + slack);
             }
         }
         for &(ctl, lim) in &self.at_least {
             let v = c.get(ctl);
-            if v < lim {
-                c.set(ctl, if w >= 1.0 { lim } else { v + (lim - v) * w });
+            if v < lim - slack {
+                c.set(ctl, lim - slack);
             }
         }
     }
@@ -147,8 +172,6 @@ pub struct VisemeTable {
     pub channels: Vec<LeadChannel>,
     /// Segments whose centres are farther than this from t are not evaluated.
     pub horizon_ms: f64,
-    /// Fade of a closure's hold around its core, ms.
-    pub closure_ramp_ms: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -156,7 +179,6 @@ pub struct VisemeTable {
 struct FileDoc {
     lead_ms: f64,
     horizon_ms: f64,
-    closure_ramp_ms: f64,
     #[serde(default)]
     closures: BTreeMap<String, FileClosure>,
     #[serde(default)]
@@ -187,6 +209,8 @@ struct FileClosure {
     at_most: BTreeMap<String, f32>,
     #[serde(default)]
     at_least: BTreeMap<String, f32>,
+    closing_per_s: f64,
+    opening_per_s: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -239,11 +263,7 @@ impl DataFile<'_> {
 
     /// The global times: usable numbers of ms, the horizon long enough to reach neighbours.
     fn check_times(&self, doc: &FileDoc) -> Result<(), AnimationError> {
-        for (what, v) in [
-            ("lead_ms", doc.lead_ms),
-            ("horizon_ms", doc.horizon_ms),
-            ("closure_ramp_ms", doc.closure_ramp_ms),
-        ] {
+        for (what, v) in [("lead_ms", doc.lead_ms), ("horizon_ms", doc.horizon_ms)] {
             if !v.is_finite() || (what != "lead_ms" && v < 0.0) {
                 return Err(self.bad(format!("{what} = {v} is not a usable number of ms")));
             }
@@ -273,6 +293,16 @@ impl DataFile<'_> {
                     )));
                 }
             }
+            for (what, v) in [
+                ("closing_per_s", fc.closing_per_s),
+                ("opening_per_s", fc.opening_per_s),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(self.bad(format!(
+                        "closure `{name}`: {what} = {v} must be a speed > 0 (control units per second)"
+                    )));
+                }
+            }
             if !(0.0..=1.0).contains(&fc.core) {
                 return Err(self.bad(format!(
                     "closure `{name}`: core = {} must be a fraction in [0, 1]",
@@ -283,6 +313,12 @@ impl DataFile<'_> {
                 let mut out = Vec::new();
                 for (c, v) in bounds {
                     for ctl in self.resolve(c, &format!("closure `{name}`"))? {
+                        let range = ctl.info().max - ctl.info().min;
+                        if range > HOLD_REACH {
+                            return Err(self.bad(format!(
+                                "closure `{name}`: `{c}` ranges over {range}, more than a closure can hold ({HOLD_REACH})"
+                            )));
+                        }
                         out.push((ctl, ctl.clamp(*v)));
                     }
                 }
@@ -298,6 +334,8 @@ impl DataFile<'_> {
                 lag_ms: fc.lag_ms,
                 at_most,
                 at_least,
+                closing_per_ms: fc.closing_per_s / 1000.0,
+                opening_per_ms: fc.opening_per_s / 1000.0,
             });
         }
         Ok((closures, closure_index))
@@ -469,7 +507,6 @@ impl VisemeTable {
             lead_ms: doc.lead_ms,
             channels,
             horizon_ms: doc.horizon_ms,
-            closure_ramp_ms: doc.closure_ramp_ms,
         })
     }
 
@@ -530,7 +567,8 @@ pub struct LipSync {
 pub struct LipSample {
     /// The lip-sync controls' values (other controls are 0).
     pub controls: FaceControls,
-    /// The strongest closure hold in force: its index into the table's closures and weight.
+    /// The tightest closure hold in force: its index into the table's closures and its slack
+    /// (see [`Closure::slack`]; below [`HOLD_REACH`]).
     pub closure: Option<(usize, f32)>,
 }
 
@@ -604,24 +642,24 @@ impl LipSync {
             out.set(c, (num[k] / den[k]) as f32);
         }
         // Closure guarantee.
-        let mut strongest: Option<(usize, f32)> = None;
+        let mut tightest: Option<(usize, f32)> = None;
         for i in range {
             let (centre, start, end, phone) = self.segments[i];
             let Some(ci) = table.viseme(phone).closure else {
                 continue;
             };
             let cl = &table.closures[ci];
-            let w = closure_weight(t, centre, end - start, cl, table.closure_ramp_ms);
-            if w > 0.0 {
-                table.closures[ci].apply(&mut out, w);
-                if strongest.is_none_or(|(_, sw)| w > sw) {
-                    strongest = Some((ci, w));
+            let slack = cl.slack(t, centre, end - start);
+            if slack < HOLD_REACH {
+                cl.apply(&mut out, slack);
+                if tightest.is_none_or(|(_, s)| slack < s) {
+                    tightest = Some((ci, slack));
                 }
             }
         }
         LipSample {
             controls: out,
-            closure: strongest,
+            closure: tightest,
         }
     }
 
@@ -631,7 +669,7 @@ impl LipSync {
     }
 
     /// The closure holds in force at t (lip sync's own time, before any response lead), as
-    /// (start of the held segment, ms, weight), in time order.
+    /// (start of the held segment, ms, slack), in time order.
     pub fn holds(&self, t_ms: f64) -> Vec<(f64, f32)> {
         let table = &*self.table;
         let t = t_ms + table.lead_ms;
@@ -639,34 +677,10 @@ impl LipSync {
             .filter_map(|i| {
                 let (centre, start, end, phone) = self.segments[i];
                 let ci = table.viseme(phone).closure?;
-                let w = closure_weight(
-                    t,
-                    centre,
-                    end - start,
-                    &table.closures[ci],
-                    table.closure_ramp_ms,
-                );
-                (w > 0.0).then_some((start, w))
+                let slack = table.closures[ci].slack(t, centre, end - start);
+                (slack < HOLD_REACH).then_some((start, slack))
             })
             .collect()
-    }
-}
-
-/// Weight of a closure hold at t: 1 inside the core (the middle `core` fraction of the
-/// segment, but at least half a 25 ms step either side of the centre so a sampled frame always
-/// falls in it, starting the closure's `lead_ms` early and ending its `lag_ms` late), fading to
-/// 0 over `ramp_ms` with a raised cosine.
-pub fn closure_weight(t: f64, centre: f64, duration: f64, closure: &Closure, ramp_ms: f64) -> f32 {
-    let half = (duration * closure.core / 2.0).max(super::STEP_MS / 2.0);
-    let d = if t < centre {
-        centre - t - half - closure.lead_ms
-    } else {
-        t - centre - half - closure.lag_ms
-    };
-    if d <= 0.0 {
-        1.0
-    } else {
-        raised_cosine(d, ramp_ms) as f32
     }
 }
 
@@ -744,9 +758,44 @@ mod tests {
     }
 
     #[test]
+    fn a_short_vowel_between_bilabials_opens_the_jaw_as_fast_as_it_may_move() {
+        // "…a bama…" at a fast rate: a 70 ms /ae/ between two 60 ms bilabials.
+        let segs = vec![
+            Segment::new(Phone::Aa, 0.0, 300.0),
+            Segment::new(Phone::B, 300.0, 60.0),
+            Segment::new(Phone::Ae, 360.0, 70.0),
+            Segment::new(Phone::M, 430.0, 60.0),
+            Segment::new(Phone::Aa, 490.0, 300.0),
+        ];
+        let t = table();
+        let lips = LipSync::new(t.clone(), &segs);
+        let jaw: Vec<f32> = (0..=790)
+            .map(|ms| lips.sample(f64::from(ms)).get(Control::JawOpen))
+            .collect();
+        // Both bilabials are held shut at their centres.
+        assert_eq!(jaw[330], 0.0);
+        assert_eq!(jaw[460], 0.0);
+        // The vowel between them opens the jaw (a fade as slow as an open vowel's kept it
+        // under 0.03).
+        let widest = jaw[360..430].iter().cloned().fold(0.0f32, f32::max);
+        assert!(widest > 0.1, "the /ae/ opens the jaw by {widest:.3} only");
+        // And no faster than the closure's opening speed: within a 25 ms step the jaw rises by
+        // at most that speed's worth, and at every step at most 0.4 (no jump).
+        let lips_closure = &t.closures[t.viseme(Phone::B).closure.expect("closure")];
+        let rise = (lips_closure.opening_per_ms * crate::animation::STEP_MS) as f32;
+        for k in 300..=490 {
+            let d = jaw[k + 25] - jaw[k];
+            assert!(d <= rise + 1e-4, "the jaw rises by {d:.3} from {k} ms");
+        }
+        for k in 0..jaw.len() - 25 {
+            assert!((jaw[k + 25] - jaw[k]).abs() <= 0.4, "a jump at {k} ms");
+        }
+    }
+
+    #[test]
     fn bad_tables_are_refused_with_the_reason() {
         let e = VisemeTable::from_toml(
-            "lead_ms = 0.0\nhorizon_ms = 400.0\nclosure_ramp_ms = 30.0\n[phone.aa]\nalpha = 1.0\ntheta_anticipation = 0.02\ntheta_carryover = 0.02\nc = 1.0\n",
+            "lead_ms = 0.0\nhorizon_ms = 400.0\n[phone.aa]\nalpha = 1.0\ntheta_anticipation = 0.02\ntheta_carryover = 0.02\nc = 1.0\n",
             "x.toml",
         )
         .expect_err("incomplete");
@@ -757,5 +806,15 @@ mod tests {
         let bad_closure = BUILTIN_VISEMES.replacen("closure = \"lips\"", "closure = \"lip\"", 1);
         let e = VisemeTable::from_toml(&bad_closure, "x.toml").expect_err("closure");
         assert!(e.to_string().contains("unknown closure `lip`"), "{e}");
+        let eyes =
+            BUILTIN_VISEMES.replacen("mentalis = 0.2 }", "mentalis = 0.2, eye_yaw = 0.0 }", 1);
+        let e = VisemeTable::from_toml(&eyes, "x.toml").expect_err("a wide control");
+        assert!(e.to_string().contains("`eye_yaw` ranges over"), "{e}");
+        let stuck = BUILTIN_VISEMES.replacen("opening_per_s = 12.0", "opening_per_s = 0.0", 1);
+        let e = VisemeTable::from_toml(&stuck, "x.toml").expect_err("no speed");
+        assert!(
+            e.to_string().contains("closure `lips`: opening_per_s = 0"),
+            "{e}"
+        );
     }
 }
