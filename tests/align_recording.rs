@@ -58,6 +58,15 @@ fn stderr(out: &std::process::Output) -> String {
 /// differ more than their consonants); a boundary counts where two matched pairs are neighbours in
 /// both.
 fn matched_boundaries(ours: &[(String, f64)], reference: &Reference) -> Vec<(f64, f64)> {
+    matched_boundaries_at(ours, reference)
+        .into_iter()
+        .map(|(o, r, _)| (o, r))
+        .collect()
+}
+
+/// [`matched_boundaries`] with each boundary's place: the index of the reference phone it
+/// starts.
+fn matched_boundaries_at(ours: &[(String, f64)], reference: &Reference) -> Vec<(f64, f64, usize)> {
     let (n, m) = (ours.len(), reference.phones.len());
     let same = |a: &str, b: &str| {
         let vowel = |p: &str| p.parse::<Phone>().is_ok_and(|p| p.is_vowel());
@@ -89,7 +98,7 @@ fn matched_boundaries(ours: &[(String, f64)], reference: &Reference) -> Vec<(f64
     pairs
         .windows(2)
         .filter(|w| w[1].0 == w[0].0 + 1 && w[1].1 == w[0].1 + 1)
-        .map(|w| (ours[w[1].0].1, reference.phones[w[1].1].1))
+        .map(|w| (ours[w[1].0].1, reference.phones[w[1].1].1, w[1].1))
         .collect()
 }
 
@@ -112,9 +121,12 @@ fn within(errors: &[(f64, f64)], ms: f64) -> f64 {
 }
 
 fn aligned(clip: &str) -> (Vec<(String, f64)>, Reference, f64) {
+    aligned_with(clip, &Aligner::open("kal").expect("voice"))
+}
+
+fn aligned_with(clip: &str, aligner: &Aligner) -> (Vec<(String, f64)>, Reference, f64) {
     let r = reference(clip);
     let rec = read_audio(&data(clip)).expect("decode").mono();
-    let aligner = Aligner::open("kal").expect("voice");
     let a = aligner.align(&rec, &r.text).expect("align");
     let ours = a
         .phones
@@ -167,6 +179,51 @@ fn foreign_voices_are_aligned_within_20_ms_at_most_boundaries() {
     let (p20, p50) = (within(&all, 20.0), within(&all, 50.0));
     assert!(p20 >= 0.65, "{:.0} % within 20 ms", 100.0 * p20);
     assert!(p50 >= 0.9, "{:.0} % within 50 ms", 100.0 * p50);
+}
+
+/// Where voicing starts after a voiceless sound or a pause (/s/ or /p/ or silence into a vowel,
+/// a nasal, a liquid), the speaker's phone starts where the aligner says, not later: our pitch
+/// tracker finds a voice's weak first cycles late, and the refinement places these boundaries
+/// earlier by `AlignConfig::onset_shift_ms` to make up for it. Over the six committed clips the
+/// mean signed error of these boundaries is within 4 ms, where it was +8 ms without the shift.
+#[test]
+fn voicing_onsets_are_found_where_the_speaker_starts_voicing_not_later() {
+    use talking_head::align::refine::{cue, Cue};
+    let clips = [
+        "slt-12.flac",
+        "ked-14.wav",
+        "espeak-16.ogg",
+        "slt-lipsync.flac",
+        "ked-lipsync.flac",
+        "espeak-lipsync.flac",
+    ];
+    let mean_onset_error_ms = |aligner: &Aligner| {
+        let mut errors = Vec::new();
+        for clip in clips {
+            let (ours, r, _) = aligned_with(clip, aligner);
+            for (o, t, j) in matched_boundaries_at(&ours, &r) {
+                let phone = |k: usize| r.phones[k].0.parse::<Phone>().ok();
+                let (Some(a), Some(b)) = (phone(j - 1), phone(j)) else {
+                    continue;
+                };
+                if cue(a, b) == Cue::Onset && (o - t).abs() < 0.05 {
+                    errors.push((o - t) * 1000.0);
+                }
+            }
+        }
+        assert!(errors.len() >= 30, "only {} onsets", errors.len());
+        errors.iter().sum::<f64>() / errors.len() as f64
+    };
+    let aligner = Aligner::open("kal").expect("voice");
+    let shifted = mean_onset_error_ms(&aligner);
+    let mut unshifted = Aligner::open("kal").expect("voice");
+    unshifted.config.onset_shift_ms = 0.0;
+    let unshifted = mean_onset_error_ms(&unshifted);
+    eprintln!("onsets' mean signed error: {shifted:+.1} ms (without the shift {unshifted:+.1} ms)");
+    assert!(
+        shifted.abs() <= 4.0,
+        "voicing onsets are {shifted:+.1} ms off the speakers' on average"
+    );
 }
 
 /// The lag (samples) at which `b` best matches `a`, within ±`reach`.

@@ -11,6 +11,7 @@
 //!         [--voicing-weight 2] [--exclude-into p,t,k] [--reest-iterations 2]
 //!         [--by-class] [--reest-reach 60] [--reest-states 3] [--reest-blend 0.5]
 //!         [--reest-energy 1] [--short-pause 80] [--short-pause-reach 70]
+//!         [--onset-shift -8]
 //!
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
@@ -48,6 +49,7 @@ struct Options {
     by_class: bool,
     short_pause_ms: Option<f64>,
     short_pause_reach_ms: Option<f64>,
+    onset_shift_ms: Option<f64>,
 }
 
 fn options() -> Result<Options, String> {
@@ -67,6 +69,7 @@ fn options() -> Result<Options, String> {
         by_class: false,
         short_pause_ms: None,
         short_pause_reach_ms: None,
+        onset_shift_ms: None,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -108,6 +111,10 @@ fn options() -> Result<Options, String> {
             "--hop" => {
                 let h = args.next().ok_or("--hop needs ms")?;
                 o.hop_ms = Some(h.parse().map_err(|_| "bad --hop")?);
+            }
+            "--onset-shift" => {
+                let v = args.next().ok_or("--onset-shift needs ms")?;
+                o.onset_shift_ms = Some(v.parse().map_err(|_| "bad --onset-shift")?);
             }
             "--short-pause" | "--short-pause-reach" => {
                 let v = args.next().ok_or(format!("{a} needs ms"))?;
@@ -275,6 +282,10 @@ fn main() -> Result<(), String> {
     if let Some(v) = o.short_pause_reach_ms {
         aligner.config.short_pause_reach_ms = v;
     }
+    if let Some(v) = o.onset_shift_ms {
+        aligner.config.onset_shift_ms = v;
+    }
+
     if let Some(h) = o.hop_ms {
         aligner.config.hop_ms = h;
     }

@@ -136,6 +136,12 @@ pub struct AlignConfig {
     pub warps: Vec<f64>,
     /// Whether boundaries are refined on spectral and voicing changes.
     pub refine: bool,
+    /// Where the refinement moves a boundary to a voicing onset, it goes this much further (ms;
+    /// negative: earlier). Our tracker calls a frame voiced once half its window is periodic,
+    /// and a voice's first cycles after a stop or a pause are weak and rough: against the
+    /// references of four voices (Festival's slt, ked and kal, espeak-ng) the onsets it finds
+    /// come 3-14 ms after theirs, never before.
+    pub onset_shift_ms: f64,
     /// The shortest phone, ms.
     pub min_phone_ms: f64,
     /// Weight of the voicing mismatch in the warping's frame distance (phone-class-aware
@@ -159,6 +165,7 @@ impl Default for AlignConfig {
             max_ratio: 2.5,
             warps: vec![0.9, 1.0, 1.1, 1.2, 1.3],
             refine: true,
+            onset_shift_ms: -8.0,
             min_phone_ms: 10.0,
             voicing_weight: 3.0,
             reestimation: segment::Reestimation::default(),
@@ -350,7 +357,13 @@ impl Aligner {
         let mut bounds = path.boundaries_ms(&second.layout);
         segment::reestimate(&mut bounds, &second.layout, &rec, &c.reestimation);
         if c.refine {
-            refine::refine(&mut bounds, &second.layout, &rec, &voicing);
+            refine::refine(
+                &mut bounds,
+                &second.layout,
+                &rec,
+                &voicing,
+                c.onset_shift_ms,
+            );
         }
         enforce_min_durations(&mut bounds, c.min_phone_ms);
         Ok(self.finish(recording, second, bounds, warp, notes))

@@ -132,15 +132,22 @@ pub fn expected_voicing(p: Phone) -> f32 {
     }
 }
 
-/// Moves each boundary (`bounds[k]` is the start of slot k, ms on the recording) to its cue.
-pub fn refine(bounds: &mut [f64], layout: &Layout, rec: &Features, voicing: &Voicing) {
+/// Moves each boundary (`bounds[k]` is the start of slot k, ms on the recording) to its cue;
+/// a boundary moved to a voicing onset goes `onset_shift_ms` further.
+pub fn refine(
+    bounds: &mut [f64],
+    layout: &Layout,
+    rec: &Features,
+    voicing: &Voicing,
+    onset_shift_ms: f64,
+) {
     let voicing = &voicing.changes[..];
     let change = spectral_change(rec);
     for k in 1..layout.slots.len() {
         let (a, b) = (layout.slots[k - 1].phone, layout.slots[k].phone);
         let t = bounds[k];
         let moved = match cue(a, b) {
-            Cue::Onset => nearest_change(voicing, t, true),
+            Cue::Onset => nearest_change(voicing, t, true).map(|m| m + onset_shift_ms),
             Cue::Offset => nearest_change(voicing, t, false),
             Cue::Spectral => spectral_peak(&change, rec.hop_ms, t),
             Cue::None => None,
