@@ -121,12 +121,9 @@ fn within(errors: &[(f64, f64)], ms: f64) -> f64 {
 }
 
 fn aligned(clip: &str) -> (Vec<(String, f64)>, Reference, f64) {
-    aligned_with(clip, &Aligner::open("kal").expect("voice"))
-}
-
-fn aligned_with(clip: &str, aligner: &Aligner) -> (Vec<(String, f64)>, Reference, f64) {
     let r = reference(clip);
     let rec = read_audio(&data(clip)).expect("decode").mono();
+    let aligner = Aligner::open("kal").expect("voice");
     let a = aligner.align(&rec, &r.text).expect("align");
     let ours = a
         .phones
@@ -185,7 +182,8 @@ fn foreign_voices_are_aligned_within_20_ms_at_most_boundaries() {
 /// a nasal, a liquid), the speaker's phone starts where the aligner says, not later: our pitch
 /// tracker finds a voice's weak first cycles late, and the refinement places these boundaries
 /// earlier by `AlignConfig::onset_shift_ms` to make up for it. Over the six committed clips the
-/// mean signed error of these boundaries is within 4 ms, where it was +8 ms without the shift.
+/// mean signed error of these boundaries is within 4 ms (+0.0 ms; +7.8 ms with the shift set
+/// to 0).
 #[test]
 fn voicing_onsets_are_found_where_the_speaker_starts_voicing_not_later() {
     use talking_head::align::refine::{cue, Cue};
@@ -197,32 +195,25 @@ fn voicing_onsets_are_found_where_the_speaker_starts_voicing_not_later() {
         "ked-lipsync.flac",
         "espeak-lipsync.flac",
     ];
-    let mean_onset_error_ms = |aligner: &Aligner| {
-        let mut errors = Vec::new();
-        for clip in clips {
-            let (ours, r, _) = aligned_with(clip, aligner);
-            for (o, t, j) in matched_boundaries_at(&ours, &r) {
-                let phone = |k: usize| r.phones[k].0.parse::<Phone>().ok();
-                let (Some(a), Some(b)) = (phone(j - 1), phone(j)) else {
-                    continue;
-                };
-                if cue(a, b) == Cue::Onset && (o - t).abs() < 0.05 {
-                    errors.push((o - t) * 1000.0);
-                }
+    let mut errors = Vec::new();
+    for clip in clips {
+        let (ours, r, _) = aligned(clip);
+        for (o, t, j) in matched_boundaries_at(&ours, &r) {
+            let phone = |k: usize| r.phones[k].0.parse::<Phone>().ok();
+            let (Some(a), Some(b)) = (phone(j - 1), phone(j)) else {
+                continue;
+            };
+            if cue(a, b) == Cue::Onset && (o - t).abs() < 0.05 {
+                errors.push((o - t) * 1000.0);
             }
         }
-        assert!(errors.len() >= 30, "only {} onsets", errors.len());
-        errors.iter().sum::<f64>() / errors.len() as f64
-    };
-    let aligner = Aligner::open("kal").expect("voice");
-    let shifted = mean_onset_error_ms(&aligner);
-    let mut unshifted = Aligner::open("kal").expect("voice");
-    unshifted.config.onset_shift_ms = 0.0;
-    let unshifted = mean_onset_error_ms(&unshifted);
-    eprintln!("onsets' mean signed error: {shifted:+.1} ms (without the shift {unshifted:+.1} ms)");
+    }
+    assert!(errors.len() >= 30, "only {} onsets", errors.len());
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    eprintln!("{} onsets, mean signed error {mean:+.1} ms", errors.len());
     assert!(
-        shifted.abs() <= 4.0,
-        "voicing onsets are {shifted:+.1} ms off the speakers' on average"
+        mean.abs() <= 4.0,
+        "voicing onsets are {mean:+.1} ms off the speakers' on average"
     );
 }
 

@@ -285,7 +285,6 @@ fn main() -> Result<(), String> {
     if let Some(v) = o.onset_shift_ms {
         aligner.config.onset_shift_ms = v;
     }
-
     if let Some(h) = o.hop_ms {
         aligner.config.hop_ms = h;
     }
