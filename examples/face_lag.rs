@@ -1,8 +1,9 @@
 //! Derives the lip-sync leads of `assets/visemes.toml` from the face simulation: for every
 //! response channel (jaw, lips, corners) each of its controls is stepped from the neutral face to
-//! its typical viseme target and back (`face::response`), and the channel's lead is its
-//! controls' mean delay less `face::response::LEAD_CORRECTION_MS`. Prints what it measured; with `--write` it rewrites the channels'
-//! `lead_ms` in `assets/visemes.toml` (comments and layout kept). Run it after retuning the
+//! its typical viseme target and back (`face::response`), and the channel's leads are its
+//! controls' mean delays, away from rest (`rise_lead_ms`) and back (`fall_lead_ms`), less
+//! `face::response::LEAD_CORRECTION_MS`. Prints what it measured; with `--write` it rewrites
+//! the channels' leads in `assets/visemes.toml` (comments and layout kept). Run it after retuning the
 //! physics (`assets/head/physics.toml`); `tests/animation_lead.rs` fails until you do.
 //!
 //! ```text
@@ -17,8 +18,8 @@ use talking_head::face::{response, HeadModel, Simulator};
 /// The viseme file this example derives leads for.
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/visemes.toml");
 
-/// `text` with the `lead_ms` of `[channels.NAME]` replaced.
-fn with_lead(text: &str, name: &str, lead_ms: f64) -> Result<String, String> {
+/// `text` with the `key` (a lead) of `[channels.NAME]` replaced.
+fn with_lead(text: &str, name: &str, key: &str, lead_ms: f64) -> Result<String, String> {
     let header = format!("[channels.{name}]");
     let mut out = Vec::new();
     let (mut inside, mut done) = (false, false);
@@ -27,15 +28,18 @@ fn with_lead(text: &str, name: &str, lead_ms: f64) -> Result<String, String> {
         if t.starts_with('[') {
             inside = t == header;
         }
-        if inside && !done && t.starts_with("lead_ms") {
-            out.push(format!("lead_ms = {lead_ms:.1}"));
+        let is_key = t
+            .strip_prefix(key)
+            .is_some_and(|rest| rest.trim_start().starts_with('='));
+        if inside && !done && is_key {
+            out.push(format!("{key} = {lead_ms:.1}"));
             done = true;
         } else {
             out.push(line.to_string());
         }
     }
     if !done {
-        return Err(format!("{FILE} has no `lead_ms` under {header}"));
+        return Err(format!("{FILE} has no `{key}` under {header}"));
     }
     let mut s = out.join("\n");
     if text.ends_with('\n') {
@@ -77,12 +81,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 c.delay_ms()
             );
         }
-        let lead = r.lead_ms().round();
+        let (rise, fall) = (r.rise_lead_ms().round(), r.fall_lead_ms().round());
         println!(
-            "{:<10} lead {lead:.0} ms (stored {:.1})",
-            channel.name, channel.lead_ms
+            "{:<10} rise lead {rise:.0} ms (stored {:.1}), fall lead {fall:.0} ms (stored {:.1})",
+            channel.name, channel.rise_lead_ms, channel.fall_lead_ms
         );
-        text = with_lead(&text, &channel.name, lead)?;
+        text = with_lead(&text, &channel.name, "rise_lead_ms", rise)?;
+        text = with_lead(&text, &channel.name, "fall_lead_ms", fall)?;
     }
     if write {
         std::fs::write(FILE, &text)?;

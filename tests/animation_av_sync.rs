@@ -108,7 +108,7 @@ fn the_jaw_control_leads_the_audio_envelope_by_the_jaws_response_time() {
         .expect("visemes")
         .channel_of(Control::JawOpen)
         .expect("a jaw channel")
-        .lead_ms;
+        .lead_ms();
     for (text, emotion) in [
         ("Papa bought a map of the moon, and mama made more jam.", ""),
         (

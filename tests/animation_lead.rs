@@ -1,6 +1,6 @@
 //! The lip-sync leads of `assets/visemes.toml` (`[channels]`: how much earlier lip sync plans
-//! the jaw, the lips and the corners) are what the face simulation's step responses say they
-//! should be. This test fails when the physics (`assets/head/physics.toml`), the muscles or the
+//! the jaw, the lips and the corners, moving away from rest and back) are what the face
+//! simulation's step responses say they should be. This test fails when the physics (`assets/head/physics.toml`), the muscles or the
 //! head change the skin's response time: then rerun
 //!
 //! ```text
@@ -51,10 +51,15 @@ fn the_stored_leads_are_the_face_simulations_response_times() {
         .expect("step responses");
         let travel: f32 = r.controls.iter().map(|c| c.travel_mm()).sum();
         let delay = r.delay_ms();
-        let measured = r.lead_ms();
         eprintln!(
-            "{}: delay {delay:.1} ms, lead {measured:.1} ms, stored {:.1} ms ({travel:.1} mm of travel)",
-            channel.name, channel.lead_ms
+            "{}: delay {delay:.1} ms (rising {:.1}, falling {:.1}); leads {:.1} and {:.1} ms, stored {:.1} and {:.1} ms ({travel:.1} mm of travel)",
+            channel.name,
+            r.rise_delay_ms(),
+            r.fall_delay_ms(),
+            r.rise_lead_ms(),
+            r.fall_lead_ms(),
+            channel.rise_lead_ms,
+            channel.fall_lead_ms
         );
         // The channel moves the mouth visibly, so the delay is a measurement, not noise.
         assert!(travel > 1.0, "{}: the mouth hardly moves", channel.name);
@@ -64,11 +69,16 @@ fn the_stored_leads_are_the_face_simulations_response_times() {
             "{}: {delay:.1} ms",
             channel.name
         );
-        if (measured - channel.lead_ms).abs() > TOLERANCE_MS {
-            stale.push(format!(
-                "[channels.{}] lead_ms = {:.1}, but the face now asks for {measured:.1} ms",
-                channel.name, channel.lead_ms
-            ));
+        for (key, stored, measured) in [
+            ("rise_lead_ms", channel.rise_lead_ms, r.rise_lead_ms()),
+            ("fall_lead_ms", channel.fall_lead_ms, r.fall_lead_ms()),
+        ] {
+            if (measured - stored).abs() > TOLERANCE_MS {
+                stale.push(format!(
+                    "[channels.{}] {key} = {stored:.1}, but the face now asks for {measured:.1} ms",
+                    channel.name
+                ));
+            }
         }
     }
     assert!(

@@ -200,7 +200,7 @@ fn next_hold_begun(p: &Played, i: usize, t: f64) -> bool {
     // The jaw's controls at t are planned for t + its response lead.
     let jaw_lead = table
         .channel_of(talking_head::controls::Control::JawOpen)
-        .map_or(0.0, |c| c.lead_ms);
+        .map_or(0.0, |c| c.lead_ms());
     let after = p.animator.utterance().segments[i].end_ms();
     p.animator
         .lips()

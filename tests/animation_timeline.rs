@@ -169,7 +169,7 @@ fn the_lips_close_at_every_bilabial_even_in_a_broad_smile() {
             // closes at the centre): the frame nearest the centre less that lead, as the
             // simulation samples it, holds the closure.
             let at = |ctl: Control| {
-                let lead = table.lead_ms + table.channel_of(ctl).map_or(0.0, |c| c.lead_ms);
+                let lead = table.lead_ms + table.channel_of(ctl).map_or(0.0, |c| c.lead_ms());
                 let t = ((centre - lead) / STEP_MS).round() * STEP_MS;
                 (t, a.sample(t).get(ctl))
             };

@@ -149,9 +149,11 @@ fn a_faster_recorded_voice_too() {
 /// 20 ms too, while its skin lags by 20 ms (`tests/lipsync_skin.rs`): the open area the
 /// pixels count grows before the lips' middle parts, and both measures sit at the window's
 /// edges. With the aligner's voicing onsets 8 ms earlier (more accurate against slt's own
-/// boundaries) slt's best lag went from -20 to -25 ms.
+/// boundaries) slt's best lag went from -20 to -25 ms. With each channel's rise and fall leads
+/// (`assets/visemes.toml`) her bilabials close and open on time on the skin (8 ms early, 2 ms
+/// late, the medians over 30 sentences), and the pixels still lead her by 25 ms (r 0.32).
 #[test]
-#[ignore = "not reached yet: the mouth in the pixels leads slt by 25 ms (r 0.34)"]
+#[ignore = "not reached yet: the mouth in the pixels leads slt by 25 ms (r 0.32)"]
 fn slt_too() {
     let slt = clip("slt");
     check(&[("slt", vec![TEXT, "--audio", slt.as_str()])]);

@@ -261,10 +261,14 @@ impl Animator {
 
     /// The face's controls at t (ms from the start of the audio): the channels combined, with
     /// the controls of each response channel of the viseme table (jaw, lips, corners) taken
-    /// from the combination at `t + lead` instead, so that the simulated skin, which follows
-    /// its controls that much late, shows the mouth of t at t. Whole combinations are shifted
-    /// (lip sync, the expression's share, the speech weight and the closure holds together), so
-    /// a channel's controls are exactly those of the uncompensated face `lead` ms later.
+    /// from the combinations at `t + rise_lead` and `t + fall_lead` instead, so that the
+    /// simulated skin, which follows a control moving away from rest and one coming back
+    /// with different delays, shows the mouth of t at t: each control takes whichever of the
+    /// two makes its move the one due (the one farther from rest when the rise leads more,
+    /// the nearer otherwise). Whole combinations are shifted (lip sync, the expression's
+    /// share, the speech weight and the closure holds together). The closures' holds are
+    /// applied once more over the result at `t + lead` (the mean of the two), so a /p/ closes
+    /// and releases where its hold says whichever way the controls it holds are moving.
     pub fn sample(&self, t: f64) -> FaceControls {
         self.sample_adjusted(t, &|_| {})
     }
@@ -279,13 +283,27 @@ impl Animator {
             self.combine(&ch)
         };
         let mut out = at(t);
+        let rest = FaceControls::neutral();
         for channel in &self.lips.table().channels {
-            if channel.lead_ms == 0.0 {
+            let (rise, fall) = (channel.rise_lead_ms, channel.fall_lead_ms);
+            if rise == 0.0 && fall == 0.0 {
                 continue;
             }
-            let led = at(t + channel.lead_ms);
+            // A control takes its move away from rest from the face `rise` ms later and its
+            // move back from the face `fall` ms later: of the two, the one farther from rest
+            // when rising leads more (that move is then the earlier), the nearer when falling
+            // does.
+            let early = at(t + rise);
+            let late = if fall == rise { early } else { at(t + fall) };
             for &c in &channel.controls {
-                out.set(c, led.get(c));
+                let r = rest.get(c);
+                let (a, b) = (early.get(c), late.get(c));
+                let a_farther = (a - r).abs() >= (b - r).abs();
+                out.set(c, if a_farther == (rise >= fall) { a } else { b });
+            }
+            // The closures' holds, each side timed by the lead of the move it asks for.
+            for &c in &channel.controls {
+                self.lips.hold_control(&mut out, c, t, rise, fall);
             }
         }
         out

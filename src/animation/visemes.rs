@@ -77,6 +77,9 @@ pub struct Closure {
     /// How much later than the core the hold ends, ms: the response leads move the whole
     /// mouth earlier, the release too, and the skin parts sooner than it closes.
     pub lag_ms: f64,
+    /// The shortest hold a control gets when its two directions' leads shorten it, ms
+    /// ([`Closure::timed_slack`]).
+    pub min_hold_ms: f64,
     /// Controls held at or below a value (those that would open the lips).
     pub at_most: Vec<(Control, f32)>,
     /// Controls held at or above a value (those that close them).
@@ -110,6 +113,48 @@ impl Closure {
         (slack as f32).min(HOLD_REACH)
     }
 
+    /// [`Closure::slack`] for one control planned `approach_lead` ms early while it moves
+    /// toward the closure's limit and `leave_lead` ms early while it moves away (ms, on lip
+    /// sync's own time): the hold starts `approach_lead` and ends `leave_lead` before the
+    /// plain one. A hold that this shortens below `min_hold_ms` is widened equally at both
+    /// ends to it, so the skin has time to meet: the hold of a short bilabial stays what it
+    /// is with one lead (the mean of the two), that of a long one closes later and opens
+    /// sooner.
+    pub fn timed_slack(
+        &self,
+        t: f64,
+        approach_lead: f64,
+        leave_lead: f64,
+        centre: f64,
+        duration: f64,
+    ) -> f32 {
+        let half = (duration * self.core / 2.0).max(super::STEP_MS / 2.0);
+        let start = centre - half - self.lead_ms - approach_lead;
+        let end = centre + half + self.lag_ms - leave_lead;
+        let pad = ((self.min_hold_ms - (end - start)) / 2.0).max(0.0);
+        let (start, end) = (start - pad, end + pad);
+        let slack = if t < start {
+            (start - t) * self.closing_per_ms
+        } else if t > end {
+            (t - end) * self.opening_per_ms
+        } else {
+            0.0
+        };
+        (slack as f32).min(HOLD_REACH)
+    }
+
+    /// The limit the closure holds `ctl` to, if it holds it: the value and whether it is an
+    /// upper bound (a control that would open the lips) or a lower one (one that closes them).
+    pub fn limit_of(&self, ctl: Control) -> Option<(f32, bool)> {
+        if let Some(&(_, v)) = self.at_most.iter().find(|(c, _)| *c == ctl) {
+            return Some((v, true));
+        }
+        self.at_least
+            .iter()
+            .find(|(c, _)| *c == ctl)
+            .map(|&(_, v)| (v, false))
+    }
+
     /// Holds `c` within `slack` of the closure's limits (0: at them).
     pub fn apply(&self, c: &mut FaceControls, slack: f32) {
         if slack >= HOLD_REACH {
@@ -130,9 +175,11 @@ impl Closure {
     }
 }
 
-/// A group of lip-sync controls whose skin follows them with about the same delay (the jaw,
-/// the lips, the corners), and the lead that compensates it: lip sync asks for the channel's
-/// shape this much earlier, so that the simulated skin, not the control, meets the sound.
+/// A group of lip-sync controls whose skin follows them with about the same delays (the jaw,
+/// the lips, the corners), and the leads that compensate them: lip sync asks for the
+/// channel's shape earlier, so that the simulated skin, not the control, meets the sound.
+/// The skin follows a control moving away from rest (the jaw dropping, the sphincter
+/// tightening) with another delay than one coming back, so each direction has its own lead.
 /// Measured from the simulation's step responses (`face::response`; the leads in
 /// `assets/visemes.toml` are derived by `examples/face_lag.rs`).
 #[derive(Debug, Clone, PartialEq)]
@@ -141,8 +188,18 @@ pub struct LeadChannel {
     pub name: String,
     /// The lip-sync controls in it.
     pub controls: Vec<Control>,
-    /// How much earlier they are planned, ms.
-    pub lead_ms: f64,
+    /// How much earlier a control's move away from rest is planned, ms.
+    pub rise_lead_ms: f64,
+    /// How much earlier its move back toward rest is planned, ms.
+    pub fall_lead_ms: f64,
+}
+
+impl LeadChannel {
+    /// The mean of both directions' leads, ms: the lead of the closures' holds, which must
+    /// keep their timing whichever way the controls they hold are going.
+    pub fn lead_ms(&self) -> f64 {
+        0.5 * (self.rise_lead_ms + self.fall_lead_ms)
+    }
 }
 
 /// One phone's viseme.
@@ -190,12 +247,17 @@ struct FileDoc {
 #[serde(deny_unknown_fields)]
 struct FileChannel {
     controls: Vec<String>,
-    lead_ms: f64,
+    rise_lead_ms: f64,
+    fall_lead_ms: f64,
 }
 
 /// The largest lead a channel may have, ms (a face slower than this would need more than a
 /// lead to speak).
 pub const MAX_CHANNEL_LEAD_MS: f64 = 300.0;
+
+/// The longest `min_hold_ms` a closure may ask for, ms (longer, it would keep the lips shut
+/// through the vowels around a bilabial).
+pub const MAX_HOLD_MS: f64 = 200.0;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -205,6 +267,8 @@ struct FileClosure {
     lead_ms: f64,
     #[serde(default)]
     lag_ms: f64,
+    #[serde(default)]
+    min_hold_ms: f64,
     #[serde(default)]
     at_most: BTreeMap<String, f32>,
     #[serde(default)]
@@ -293,6 +357,12 @@ impl DataFile<'_> {
                     )));
                 }
             }
+            if !(fc.min_hold_ms.is_finite() && (0.0..=MAX_HOLD_MS).contains(&fc.min_hold_ms)) {
+                return Err(self.bad(format!(
+                    "closure `{name}`: min_hold_ms = {} must be a number of ms from 0 to {MAX_HOLD_MS}",
+                    fc.min_hold_ms
+                )));
+            }
             for (what, v) in [
                 ("closing_per_s", fc.closing_per_s),
                 ("opening_per_s", fc.opening_per_s),
@@ -332,6 +402,7 @@ impl DataFile<'_> {
                 core: fc.core,
                 lead_ms: fc.lead_ms,
                 lag_ms: fc.lag_ms,
+                min_hold_ms: fc.min_hold_ms,
                 at_most,
                 at_least,
                 closing_per_ms: fc.closing_per_s / 1000.0,
@@ -386,11 +457,15 @@ impl DataFile<'_> {
         let mut channels = Vec::new();
         let mut owner: BTreeMap<Control, String> = BTreeMap::new();
         for (name, fc) in file {
-            if !(fc.lead_ms.is_finite() && (0.0..=MAX_CHANNEL_LEAD_MS).contains(&fc.lead_ms)) {
-                return Err(self.bad(format!(
-                    "channel `{name}`: lead_ms = {} must be a number of ms from 0 to {MAX_CHANNEL_LEAD_MS}",
-                    fc.lead_ms
-                )));
+            for (what, v) in [
+                ("rise_lead_ms", fc.rise_lead_ms),
+                ("fall_lead_ms", fc.fall_lead_ms),
+            ] {
+                if !(v.is_finite() && (0.0..=MAX_CHANNEL_LEAD_MS).contains(&v)) {
+                    return Err(self.bad(format!(
+                        "channel `{name}`: {what} = {v} must be a number of ms from 0 to {MAX_CHANNEL_LEAD_MS}"
+                    )));
+                }
             }
             let mut members = Vec::new();
             for c in &fc.controls {
@@ -413,7 +488,8 @@ impl DataFile<'_> {
             channels.push(LeadChannel {
                 name: name.clone(),
                 controls: members,
-                lead_ms: fc.lead_ms,
+                rise_lead_ms: fc.rise_lead_ms,
+                fall_lead_ms: fc.fall_lead_ms,
             });
         }
         Ok(channels)
@@ -668,6 +744,49 @@ impl LipSync {
         self.sample_full(t_ms).controls
     }
 
+    /// Holds control `ctl` of `c` (the face at t, ms on the audio's time-line) to every
+    /// closure in force, planned `rise_lead` ms early while it moves away from rest and
+    /// `fall_lead` ms early while it comes back: a control a closure holds down (the jaw)
+    /// approaches its limit falling and leaves it rising, one it holds up (the sphincter)
+    /// the other way round ([`Closure::timed_slack`]).
+    pub fn hold_control(
+        &self,
+        c: &mut FaceControls,
+        ctl: Control,
+        t_ms: f64,
+        rise_lead: f64,
+        fall_lead: f64,
+    ) {
+        let table = &*self.table;
+        let t = t_ms + table.lead_ms;
+        // The horizon (hundreds of ms) reaches past any lead and hold.
+        for i in self.nearby(t) {
+            let (centre, start, end, phone) = self.segments[i];
+            let Some(ci) = table.viseme(phone).closure else {
+                continue;
+            };
+            let cl = &table.closures[ci];
+            let Some((limit, upper)) = cl.limit_of(ctl) else {
+                continue;
+            };
+            let (approach, leave) = if upper {
+                (fall_lead, rise_lead)
+            } else {
+                (rise_lead, fall_lead)
+            };
+            let slack = cl.timed_slack(t, approach, leave, centre, end - start);
+            if slack >= HOLD_REACH {
+                continue;
+            }
+            let v = c.get(ctl);
+            if upper && v > limit + slack {
+                c.set(ctl, limit + slack);
+            } else if !upper && v < limit - slack {
+                c.set(ctl, limit - slack);
+            }
+        }
+    }
+
     /// The closure holds in force at t (lip sync's own time, before any response lead), as
     /// (start of the held segment, ms, slack), in time order.
     pub fn holds(&self, t_ms: f64) -> Vec<(f64, f32)> {
@@ -816,5 +935,51 @@ mod tests {
             e.to_string().contains("closure `lips`: opening_per_s = 0"),
             "{e}"
         );
+        let long = BUILTIN_VISEMES.replacen("min_hold_ms = 80.0", "min_hold_ms = 500.0", 1);
+        let e = VisemeTable::from_toml(&long, "x.toml").expect_err("a hold too long");
+        assert!(
+            e.to_string().contains("closure `lips`: min_hold_ms = 500"),
+            "{e}"
+        );
+        let lead = BUILTIN_VISEMES.replacen("fall_lead_ms = 34.0", "fall_lead_ms = -1.0", 1);
+        let e = VisemeTable::from_toml(&lead, "x.toml").expect_err("a negative lead");
+        assert!(
+            e.to_string().contains("channel `jaw`: fall_lead_ms = -1"),
+            "{e}"
+        );
+    }
+
+    /// Where a timed hold holds (slack 0), sampled every millisecond.
+    fn held_span(slack: impl Fn(f64) -> f32) -> (f64, f64) {
+        let held: Vec<f64> = (-400..=400)
+            .map(f64::from)
+            .filter(|&t| slack(t) == 0.0)
+            .collect();
+        (held[0], held[held.len() - 1])
+    }
+
+    #[test]
+    fn a_hold_timed_by_two_leads_moves_its_ends_by_them_but_keeps_its_shortest_length() {
+        let t = table();
+        let lips = t.closures.iter().find(|c| c.name == "lips").expect("lips");
+        // A long /p/ (150 ms): the plain hold, then the one of a control that approaches the
+        // limit 20 ms early and leaves it 50 ms early.
+        let (start, end) = held_span(|x| lips.slack(x, 0.0, 150.0));
+        let (a, b) = held_span(|x| lips.timed_slack(x, 20.0, 50.0, 0.0, 150.0));
+        assert_eq!((a, b), (start - 20.0, end - 50.0), "plain {start}..{end}");
+        // Both ends still ramp at the closure's speeds (the span's ends are whole ms, within
+        // 1 ms of the hold's).
+        let before = f64::from(lips.timed_slack(a - 10.0, 20.0, 50.0, 0.0, 150.0));
+        let k = lips.closing_per_ms;
+        assert!((9.0 * k..=11.0 * k).contains(&before), "{before}");
+        let after = f64::from(lips.timed_slack(b + 10.0, 20.0, 50.0, 0.0, 150.0));
+        let k = lips.opening_per_ms;
+        assert!((9.0 * k..=11.0 * k).contains(&after), "{after}");
+        // A short /b/ (40 ms), whose hold the two leads would shorten below the minimum: it
+        // lasts the minimum, centred where the shortened one was.
+        let (a, b) = held_span(|x| lips.timed_slack(x, 20.0, 80.0, 0.0, 40.0));
+        assert!((b - a - lips.min_hold_ms).abs() <= 1.0, "{a}..{b}");
+        let (s, e) = held_span(|x| lips.slack(x, 0.0, 40.0));
+        assert!(((a + b) / 2.0 - ((s - 20.0) + (e - 80.0)) / 2.0).abs() <= 1.0);
     }
 }

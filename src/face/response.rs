@@ -248,10 +248,25 @@ impl ChannelResponse {
     /// The channel's delay, ms: the mean of its controls' delays weighted by how far each
     /// moves the mouth (a control that hardly shows counts little); 0 if none moves it.
     pub fn delay_ms(&self) -> f64 {
+        self.weighted(&|c| c.delay_ms())
+    }
+
+    /// The channel's delay for controls moving away from rest (to their targets), ms,
+    /// weighted as [`ChannelResponse::delay_ms`].
+    pub fn rise_delay_ms(&self) -> f64 {
+        self.weighted(&|c| c.on.delay_ms())
+    }
+
+    /// The channel's delay for controls coming back to rest, ms.
+    pub fn fall_delay_ms(&self) -> f64 {
+        self.weighted(&|c| c.off.delay_ms())
+    }
+
+    fn weighted(&self, delay: &dyn Fn(&ControlResponse) -> f64) -> f64 {
         let (mut sum, mut weight) = (0.0, 0.0);
         for c in &self.controls {
             let w = f64::from(c.travel_mm());
-            sum += w * c.delay_ms();
+            sum += w * delay(c);
             weight += w;
         }
         if weight > 0.0 {
@@ -276,6 +291,17 @@ impl ChannelResponse {
     /// (never negative).
     pub fn lead_ms(&self) -> f64 {
         (self.delay_ms() - LEAD_CORRECTION_MS).max(0.0)
+    }
+
+    /// The lead for controls moving away from rest, ms: their delay less
+    /// [`LEAD_CORRECTION_MS`] (never negative).
+    pub fn rise_lead_ms(&self) -> f64 {
+        (self.rise_delay_ms() - LEAD_CORRECTION_MS).max(0.0)
+    }
+
+    /// The lead for controls coming back to rest, ms.
+    pub fn fall_lead_ms(&self) -> f64 {
+        (self.fall_delay_ms() - LEAD_CORRECTION_MS).max(0.0)
     }
 }
 
