@@ -165,12 +165,15 @@ fn the_lips_close_at_every_bilabial_even_in_a_broad_smile() {
             }
             count += 1;
             let centre = s.start_ms + s.duration_ms / 2.0;
-            // Each control is planned its channel's response lead ahead (so that the skin
-            // closes at the centre): the frame nearest the centre less that lead, as the
-            // simulation samples it, holds the closure.
+            // Each control is planned its channel's response leads ahead (so that the skin
+            // closes at the centre), each end of its hold by the lead of its move: every held
+            // control's hold is centred on the middle of the lip-sync hold less the mean of
+            // the two leads and lasts at least `min_hold_ms`, so the frame nearest that, as
+            // the simulation samples it, holds the closure.
             let at = |ctl: Control| {
                 let lead = table.lead_ms + table.channel_of(ctl).map_or(0.0, |c| c.lead_ms());
-                let t = ((centre - lead) / STEP_MS).round() * STEP_MS;
+                let middle = centre + (lips.lag_ms - lips.lead_ms) / 2.0;
+                let t = ((middle - lead) / STEP_MS).round() * STEP_MS;
                 (t, a.sample(t).get(ctl))
             };
             for &(ctl, lim) in &lips.at_most {
