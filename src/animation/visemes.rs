@@ -941,7 +941,18 @@ mod tests {
             e.to_string().contains("closure `lips`: min_hold_ms = 500"),
             "{e}"
         );
-        let lead = BUILTIN_VISEMES.replacen("fall_lead_ms = 34.0", "fall_lead_ms = -1.0", 1);
+        // The jaw's channel comes first in the file.
+        let jaw_fall = table()
+            .channels
+            .iter()
+            .find(|c| c.name == "jaw")
+            .map(|c| c.fall_lead_ms)
+            .expect("the jaw's channel");
+        let lead = BUILTIN_VISEMES.replacen(
+            &format!("fall_lead_ms = {jaw_fall:.1}"),
+            "fall_lead_ms = -1.0",
+            1,
+        );
         let e = VisemeTable::from_toml(&lead, "x.toml").expect_err("a negative lead");
         assert!(
             e.to_string().contains("channel `jaw`: fall_lead_ms = -1"),
