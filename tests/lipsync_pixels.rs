@@ -5,8 +5,7 @@
 //! with the sound's RMS envelope (20 ms windows, 5 ms hops), line up within ±20 ms with a
 //! correlation of at least 0.3: neutral, in joy, in sadness and at an x-fast rate. The same
 //! holds for recorded voices that are not ours, aligned with their transcript
-//! (`record --audio`): one at about our rate and a faster one; for a third voice the mouth
-//! leads by 25 ms (an ignored test keeps that goal).
+//! (`record --audio`): one at about our rate and two faster ones.
 //! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
 
 mod common;
@@ -143,17 +142,13 @@ fn a_faster_recorded_voice_too() {
     check(&[("espeak-ng", vec![TEXT, "--audio", espeak.as_str()])]);
 }
 
-/// Festival's HTS slt (a woman, 15 % faster than ked): r 0.34 since the holds open at the
-/// jaw's speed (0.28 before), but the mouth in the pixels leads her by 25 ms, on a broad peak
-/// (r 0.339 from -25 to -20 ms, 0.337 at -30 and -15 ms). Our own voice's pixels lead by
-/// 20 ms too, while its skin lags by 20 ms (`tests/lipsync_skin.rs`): the open area the
-/// pixels count grows before the lips' middle parts, and both measures sit at the window's
-/// edges. With the aligner's voicing onsets 8 ms earlier (more accurate against slt's own
-/// boundaries) slt's best lag went from -20 to -25 ms. With each channel's rise and fall leads
-/// (`assets/visemes.toml`) her bilabials close and open on time on the skin (8 ms early, 2 ms
-/// late, the medians over 30 sentences), and the pixels still lead her by 25 ms (r 0.32).
+/// Festival's HTS slt (a woman, 15 % faster than ked). The mouth in the pixels led her by
+/// 25 ms (r 0.34, on a broad peak) while the skin's lips met 30 ms before the sound stopped at
+/// her bilabials: the open area the pixels count closed with the jaw and the pursing lips before
+/// the lips' middle met. With each channel's rise and fall leads (`assets/visemes.toml`) and
+/// lips that hold together from 3 mm apart (`assets/head/physics.toml` [mouth]) the lead is
+/// 15 ms (r 0.32).
 #[test]
-#[ignore = "not reached yet: the mouth in the pixels leads slt by 25 ms (r 0.32)"]
 fn slt_too() {
     let slt = clip("slt");
     check(&[("slt", vec![TEXT, "--audio", slt.as_str()])]);
