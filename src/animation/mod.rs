@@ -267,8 +267,10 @@ impl Animator {
     /// two makes its move the one due (the one farther from rest when the rise leads more,
     /// the nearer otherwise). Whole combinations are shifted (lip sync, the expression's
     /// share, the speech weight and the closure holds together). The closures' holds are
-    /// applied once more over the result at `t + lead` (the mean of the two), so a /p/ closes
-    /// and releases where its hold says whichever way the controls it holds are moving.
+    /// applied once more over the result, each held control's approach to its limit timed
+    /// by the lead of that move and its leaving by the other's
+    /// ([`visemes::LipSync::hold_control`]), so a /p/ closes and releases where its hold says
+    /// whichever way the controls it holds are moving.
     pub fn sample(&self, t: f64) -> FaceControls {
         self.sample_adjusted(t, &|_| {})
     }

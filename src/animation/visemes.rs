@@ -105,10 +105,18 @@ impl Closure {
     /// never jumps.
     pub fn slack(&self, t: f64, centre: f64, duration: f64) -> f32 {
         let half = (duration * self.core / 2.0).max(super::STEP_MS / 2.0);
-        let slack = if t < centre {
-            (centre - t - half - self.lead_ms).max(0.0) * self.closing_per_ms
+        self.ramp(t, centre - half - self.lead_ms, centre + half + self.lag_ms)
+    }
+
+    /// The slack at t of a hold from `start` to `end` (ms): 0 inside, growing at the closing
+    /// speed before it and the opening speed after it.
+    fn ramp(&self, t: f64, start: f64, end: f64) -> f32 {
+        let slack = if t < start {
+            (start - t) * self.closing_per_ms
+        } else if t > end {
+            (t - end) * self.opening_per_ms
         } else {
-            (t - centre - half - self.lag_ms).max(0.0) * self.opening_per_ms
+            0.0
         };
         (slack as f32).min(HOLD_REACH)
     }
@@ -132,15 +140,7 @@ impl Closure {
         let start = centre - half - self.lead_ms - approach_lead;
         let end = centre + half + self.lag_ms - leave_lead;
         let pad = ((self.min_hold_ms - (end - start)) / 2.0).max(0.0);
-        let (start, end) = (start - pad, end + pad);
-        let slack = if t < start {
-            (start - t) * self.closing_per_ms
-        } else if t > end {
-            (t - end) * self.opening_per_ms
-        } else {
-            0.0
-        };
-        (slack as f32).min(HOLD_REACH)
+        self.ramp(t, start - pad, end + pad)
     }
 
     /// The limit the closure holds `ctl` to, if it holds it: the value and whether it is an
@@ -195,8 +195,9 @@ pub struct LeadChannel {
 }
 
 impl LeadChannel {
-    /// The mean of both directions' leads, ms: the lead of the closures' holds, which must
-    /// keep their timing whichever way the controls they hold are going.
+    /// The mean of both directions' leads, ms: how much earlier the channel's controls are
+    /// planned on average, and where the middle of a closure's hold of one of them lies
+    /// (its start moves by one lead, its end by the other; [`Closure::timed_slack`]).
     pub fn lead_ms(&self) -> f64 {
         0.5 * (self.rise_lead_ms + self.fall_lead_ms)
     }

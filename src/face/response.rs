@@ -287,12 +287,6 @@ impl ChannelResponse {
 pub const LEAD_CORRECTION_MS: f64 = 15.0;
 
 impl ChannelResponse {
-    /// The lead lip sync should give the channel, ms: its delay less [`LEAD_CORRECTION_MS`]
-    /// (never negative).
-    pub fn lead_ms(&self) -> f64 {
-        (self.delay_ms() - LEAD_CORRECTION_MS).max(0.0)
-    }
-
     /// The lead for controls moving away from rest, ms: their delay less
     /// [`LEAD_CORRECTION_MS`] (never negative).
     pub fn rise_lead_ms(&self) -> f64 {
