@@ -3,8 +3,9 @@
 //! its typical viseme target and back (`face::response`), and the channel's leads are its
 //! controls' mean delays, away from rest (`rise_lead_ms`) and back (`fall_lead_ms`), less
 //! `face::response::LEAD_CORRECTION_MS`. Prints what it measured; with `--write` it rewrites
-//! the channels' leads in `assets/visemes.toml` (comments and layout kept). Run it after retuning the
-//! physics (`assets/head/physics.toml`); `tests/animation_lead.rs` fails until you do.
+//! the channels' leads in `assets/visemes.toml` (comments and layout kept). Run it after
+//! retuning the physics (`assets/head/physics.toml`); `tests/animation_lead.rs` fails until you
+//! do.
 //!
 //! ```text
 //! cargo run --release --example face_lag [-- --write]

@@ -1,7 +1,8 @@
 //! The lip-sync leads of `assets/visemes.toml` (`[channels]`: how much earlier lip sync plans
 //! the jaw, the lips and the corners, moving away from rest and back) are what the face
-//! simulation's step responses say they should be. This test fails when the physics (`assets/head/physics.toml`), the muscles or the
-//! head change the skin's response time: then rerun
+//! simulation's step responses say they should be. This test fails when the physics
+//! (`assets/head/physics.toml`), the muscles or the head change the skin's response time: then
+//! rerun
 //!
 //! ```text
 //! cargo run --release --example face_lag -- --write

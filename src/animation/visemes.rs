@@ -145,6 +145,10 @@ impl Closure {
 
     /// The limit the closure holds `ctl` to, if it holds it: the value and whether it is an
     /// upper bound (a control that would open the lips) or a lower one (one that closes them).
+    /// A control with both (the sphincter) gets its upper one: its lower one is already timed
+    /// by [`Animator::sample`](super::Animator::sample)'s choice of the move that is due, from
+    /// combinations that each hold it (though without `min_hold_ms`; holding both here moved
+    /// the skin's lip gap in sadness 5 ms later, outside `tests/lipsync_skin.rs`'s window).
     pub fn limit_of(&self, ctl: Control) -> Option<(f32, bool)> {
         if let Some(&(_, v)) = self.at_most.iter().find(|(c, _)| *c == ctl) {
             return Some((v, true));
