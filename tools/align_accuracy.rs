@@ -13,6 +13,7 @@
 //!         [--reest-energy 1] [--short-pause 80] [--short-pause-reach 70]
 //!         [--onset-shift -8]
 //!
+//! `--detail` prints each clip's share within 20 ms and, under it, every boundary farther off.
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
 //!
@@ -323,9 +324,6 @@ fn main() -> Result<(), String> {
             }
             let errors: Vec<f64> = signed.iter().map(|e| e.0.abs()).collect();
             if o.detail {
-                for &(e, pa, pb) in signed.iter().filter(|e| e.0.abs() > 50.0) {
-                    eprintln!("    {pa}-{pb}: {e:+.0} ms");
-                }
                 let within = errors.iter().filter(|e| **e <= 20.0).count();
                 eprintln!(
                     "{} warp {:.2}: {}/{} scored, {:.0} % within 20 ms",
@@ -335,6 +333,9 @@ fn main() -> Result<(), String> {
                     n,
                     100.0 * within as f64 / errors.len().max(1) as f64
                 );
+                for &(e, pa, pb) in signed.iter().filter(|e| e.0.abs() > 20.0) {
+                    eprintln!("    {pa}-{pb}: {e:+.0} ms");
+                }
             }
             total += n;
             all.extend(errors);
