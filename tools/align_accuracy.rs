@@ -11,8 +11,10 @@
 //!         [--voicing-weight 2] [--exclude-into p,t,k] [--reest-iterations 2]
 //!         [--by-class] [--reest-reach 60] [--reest-states 3] [--reest-blend 0.5]
 //!         [--reest-energy 1] [--short-pause 80] [--short-pause-reach 70]
-//!         [--onset-shift -8]
+//!         [--onset-shift -8] [--noise white:20] [--floor-margin 10]
 //!
+//! `--noise KIND:SNR` adds noise (`white` or `pink`) to every clip first, its power SNR dB under
+//! the mean power of the reference's phones (pauses left out); the same noise on every run.
 //! `--detail` prints each clip's share within 20 ms and, under it, every boundary farther off.
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
@@ -22,6 +24,9 @@
 //! references' pauses inside the speech the aligner found, and how many it found where the
 //! reference has none (a boundary next to a missed or a spurious pause is not scored, so the
 //! shares alone do not show them).
+
+#[path = "../tests/common/noise.rs"]
+mod noise;
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -51,6 +56,8 @@ struct Options {
     short_pause_ms: Option<f64>,
     short_pause_reach_ms: Option<f64>,
     onset_shift_ms: Option<f64>,
+    noise: Option<(noise::NoiseKind, f64)>,
+    floor_margin_db: Option<f32>,
 }
 
 fn options() -> Result<Options, String> {
@@ -71,6 +78,8 @@ fn options() -> Result<Options, String> {
         short_pause_ms: None,
         short_pause_reach_ms: None,
         onset_shift_ms: None,
+        noise: None,
+        floor_margin_db: None,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -127,6 +136,16 @@ fn options() -> Result<Options, String> {
                 }
             }
             "--detail" => o.detail = true,
+            "--floor-margin" => {
+                let v = args.next().ok_or("--floor-margin needs dB")?;
+                o.floor_margin_db = Some(v.parse().map_err(|_| "bad --floor-margin")?);
+            }
+            "--noise" => {
+                let v = args.next().ok_or("--noise needs KIND:SNR")?;
+                let (kind, snr) = v.split_once(':').ok_or("--noise needs KIND:SNR")?;
+                let snr: f64 = snr.parse().map_err(|_| format!("bad SNR {snr:?}"))?;
+                o.noise = Some((kind.parse()?, snr));
+            }
             "--by-class" => {
                 o.detail = true;
                 o.by_class = true
@@ -264,6 +283,9 @@ fn main() -> Result<(), String> {
     if let Some(w) = &o.warps {
         aligner.config.warps = w.clone();
     }
+    if let Some(m) = o.floor_margin_db {
+        aligner.config.floor_margin_db = m;
+    }
     if let Some(w) = o.voicing_weight {
         aligner.config.voicing_weight = w;
     }
@@ -301,7 +323,18 @@ fn main() -> Result<(), String> {
         let list = clips(&o.dir, voice, o.sentences);
         let mut pauses = (0usize, 0usize, 0usize);
         for (wav, reference) in &list {
-            let rec = read_audio(wav).map_err(|e| e.to_string())?.mono();
+            let mut rec = read_audio(wav).map_err(|e| e.to_string())?.mono();
+            if let Some((kind, snr)) = o.noise {
+                let rate = f64::from(rec.sample_rate);
+                let speech: Vec<std::ops::Range<usize>> = reference
+                    .phones
+                    .iter()
+                    .filter(|p| p.0 != "pau")
+                    .map(|p| (p.1 * rate) as usize..(p.2 * rate) as usize)
+                    .collect();
+                let seed = wav.to_string_lossy().bytes().map(u64::from).sum::<u64>();
+                noise::add_noise(&mut rec.samples, &speech, kind, snr, seed);
+            }
             let a = aligner
                 .align(&rec, &reference.text)
                 .map_err(|e| format!("{}: {e}", wav.display()))?;

@@ -1,5 +1,5 @@
 //! Helpers shared by the tests: running the program ([`cli`]), the audio-visual sync measure
-//! ([`av_sync`]), a small
+//! ([`av_sync`]), noise at a chosen signal-to-noise ratio ([`noise`]), a small
 //! autocorrelation pitch tracker (kept here, not in
 //! the library, so the synthesis branch's tracker can replace it) and builders for hand-made
 //! segment runs.
@@ -8,6 +8,7 @@
 
 pub mod av_sync;
 pub mod cli;
+pub mod noise;
 
 use talking_head::emotion::EmotionPoint;
 use talking_head::speech::{F0Target, Phone, Segment};
