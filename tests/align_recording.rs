@@ -8,6 +8,9 @@
 //! `tools/make_align_clips.py --test-clips`; see the README there). They are sentences of
 //! Harvard list 2, which the aligner was not tuned on.
 
+mod common;
+
+use common::noise::{add_noise, noise, NoiseKind};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -176,6 +179,111 @@ fn foreign_voices_are_aligned_within_20_ms_at_most_boundaries() {
     let (p20, p50) = (within(&all, 20.0), within(&all, 50.0));
     assert!(p20 >= 0.65, "{:.0} % within 20 ms", 100.0 * p20);
     assert!(p50 >= 0.9, "{:.0} % within 50 ms", 100.0 * p50);
+}
+
+/// The recording with noise added, its speech (the reference's phones) `snr_db` above it.
+fn noisy(clip: &str, kind: NoiseKind, snr_db: f64) -> Pcm {
+    let r = reference(clip);
+    let mut rec = read_audio(&data(clip)).expect("decode").mono();
+    let rate = f64::from(rec.sample_rate);
+    let speech: Vec<std::ops::Range<usize>> = r
+        .phones
+        .iter()
+        .filter(|p| p.0 != "pau")
+        .map(|p| (p.1 * rate) as usize..(p.2 * rate) as usize)
+        .collect();
+    add_noise(&mut rec.samples, &speech, kind, snr_db, 3);
+    rec
+}
+
+/// Recorded with a laptop's microphone, a voice carries hiss or a fan's rumble. At 20 dB
+/// under the speech (white, then pink) the boundaries are found about as well as in the clean
+/// recording, and no pause is found where the speaker made none: before the aligner measured
+/// the noise, a weak sound in it was silence, and the gaps it left became pauses (at white
+/// 20 dB, 63-78 spurious pauses over 20 sentences of each voice).
+#[test]
+fn a_recording_in_noise_aligns_about_as_well_as_a_clean_one() {
+    let aligner = Aligner::open("kal").expect("voice");
+    let mut failures = Vec::new();
+    for clip in ["slt-12.flac", "ked-14.wav"] {
+        let r = reference(clip);
+        let clean = within(&matched_boundaries(&aligned(clip).0, &r), 20.0);
+        for (kind, snr) in [(NoiseKind::White, 20.0), (NoiseKind::Pink, 20.0)] {
+            let a = aligner
+                .align(&noisy(clip, kind, snr), &r.text)
+                .unwrap_or_else(|e| panic!("{clip} in {kind:?} noise: {e}"));
+            let ours: Vec<(String, f64)> = a
+                .phones
+                .iter()
+                .map(|p| (p.phone.name().to_string(), p.start_s))
+                .collect();
+            let p20 = within(&matched_boundaries(&ours, &r), 20.0);
+            let speakers = inner_pauses(r.phones.iter().map(|p| (p.0 == "pau", p.1, p.2))).len();
+            let spurious = our_inner_pauses(&a).len().saturating_sub(speakers);
+            eprintln!(
+                "{clip} in {kind:?} noise {snr} dB under the speech: {:.0} % within 20 ms \
+                 (clean {:.0} %), {spurious} pauses where the speaker made none",
+                100.0 * p20,
+                100.0 * clean
+            );
+            if p20 < clean - 0.1 || spurious > 0 {
+                failures.push(format!(
+                    "{clip}, {kind:?} {snr} dB: {:.0} % within 20 ms (clean {:.0} %), \
+                     {spurious} pauses where the speaker made none",
+                    100.0 * p20,
+                    100.0 * clean
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The noise the test above adds: white is flat, pink falls 3 dB an octave, and the speech
+/// ends up at the ratio asked for.
+#[test]
+fn the_test_noise_has_its_colour_and_its_level() {
+    // Power per Hz in 1-2 kHz against 2-4 kHz (at 16 kHz), by a direct DFT over 4096 samples.
+    let octave_db = |x: &[f64]| {
+        let n = 4096;
+        let band = |lo: f64, hi: f64| {
+            let (a, b) = (
+                (lo / 16_000.0 * n as f64) as usize,
+                (hi / 16_000.0 * n as f64) as usize,
+            );
+            let p: f64 = (a..b)
+                .map(|k| {
+                    let w = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                    let (re, im) =
+                        x[..n]
+                            .iter()
+                            .enumerate()
+                            .fold((0.0, 0.0), |(re, im), (i, v)| {
+                                (re + v * (w * i as f64).cos(), im - v * (w * i as f64).sin())
+                            });
+                    re * re + im * im
+                })
+                .sum();
+            p / (hi - lo)
+        };
+        10.0 * (band(1000.0, 2000.0) / band(2000.0, 4000.0)).log10()
+    };
+    let white = octave_db(&noise(NoiseKind::White, 4096, 1));
+    let pink = octave_db(&noise(NoiseKind::Pink, 4096, 1));
+    assert!(white.abs() < 1.5, "white: {white:.1} dB an octave");
+    assert!((pink - 3.0).abs() < 1.5, "pink: {pink:.1} dB an octave");
+    let clean: Vec<f32> = (0..8000).map(|i| 0.1 * (i as f32 * 0.05).sin()).collect();
+    let mut noisy = clean.clone();
+    let all = std::iter::once(0..clean.len()).collect::<Vec<_>>();
+    add_noise(&mut noisy, &all, NoiseKind::White, 20.0, 7);
+    let speech: f64 = clean.iter().map(|&x| f64::from(x).powi(2)).sum();
+    let added: f64 = noisy
+        .iter()
+        .zip(&clean)
+        .map(|(&a, &b)| f64::from(a - b).powi(2))
+        .sum();
+    let snr = 10.0 * (speech / added).log10();
+    assert!((snr - 20.0).abs() < 0.2, "{snr:.2} dB");
 }
 
 /// Where voicing starts after a voiceless sound or a pause (/s/ or /p/ or silence into a vowel,

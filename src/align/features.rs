@@ -213,6 +213,129 @@ pub fn spectra(samples: &[f32], hop_ms: f64) -> Spectra {
     Spectra { power }
 }
 
+/// Frames counted as a recording's noise: its quietest tenth by power.
+const NOISE_SHARE: f64 = 0.05;
+/// The speech band the signal is compared with its noise in, Hz.
+const BAND_HZ: (f64, f64) = (100.0, 4000.0);
+
+fn bin_of(hz: f64) -> usize {
+    ((hz / f64::from(RATE) * FFT_LEN as f64).round() as usize).min(BINS - 1)
+}
+
+/// A signal's noise: the mean power spectrum of its quietest frames, and the level of the speech
+/// it goes with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Noise {
+    /// `BINS` power values.
+    power: Vec<f64>,
+    /// The speech's level ([`Spectra::speech_level`]).
+    level: f64,
+}
+
+impl Noise {
+    /// The noise of the recording whose spectra are `spectra`: the mean spectrum of its
+    /// quietest tenth of frames.
+    pub fn estimate(spectra: &Spectra) -> Noise {
+        let totals = spectra.totals();
+        let mut order: Vec<usize> = (0..totals.len()).collect();
+        order.sort_by(|&a, &b| totals[a].total_cmp(&totals[b]));
+        let take = ((order.len() as f64 * NOISE_SHARE).ceil() as usize).min(order.len());
+        let mut power = vec![0.0f64; BINS];
+        for &k in &order[..take] {
+            for (m, &p) in power
+                .iter_mut()
+                .zip(&spectra.power[k * BINS..(k + 1) * BINS])
+            {
+                *m += f64::from(p);
+            }
+        }
+        for m in &mut power {
+            *m /= take.max(1) as f64;
+        }
+        Noise {
+            power,
+            level: spectra.speech_level(),
+        }
+    }
+
+    /// No noise at all.
+    pub fn none() -> Noise {
+        Noise {
+            power: vec![0.0; BINS],
+            level: 0.0,
+        }
+    }
+
+    /// The same noise for a signal whose speech is as loud as `spectra`'s: the ratio of speech
+    /// to noise kept.
+    pub fn scaled_to(&self, spectra: &Spectra) -> Noise {
+        let level = spectra.speech_level();
+        let gain = if self.level > 0.0 {
+            level / self.level
+        } else {
+            0.0
+        };
+        Noise {
+            power: self.power.iter().map(|p| p * gain).collect(),
+            level,
+        }
+    }
+
+    /// The noise's power in the speech band.
+    fn band(&self) -> f64 {
+        self.power[bin_of(BAND_HZ.0)..=bin_of(BAND_HZ.1)]
+            .iter()
+            .sum()
+    }
+
+    /// How far the noise in the speech band lies under the speech's level, dB.
+    pub fn below_speech_db(&self) -> f64 {
+        10.0 * (self.level.max(1e-30) / self.band().max(1e-30)).log10()
+    }
+}
+
+impl Spectra {
+    /// Each frame's total power.
+    fn totals(&self) -> Vec<f64> {
+        self.power
+            .chunks_exact(BINS)
+            .map(|p| p.iter().map(|&x| f64::from(x)).sum())
+            .collect()
+    }
+
+    /// The level of the speech: the power of its loud frames (the 95th percentile by power).
+    pub fn speech_level(&self) -> f64 {
+        let mut t = self.totals();
+        t.sort_by(f64::total_cmp);
+        t.get(((t.len() as f64 * 0.95) as usize).min(t.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// Adds `noise` to every frame. Power adds: the cross terms of two independent signals
+    /// average out.
+    pub fn add_noise(&mut self, noise: &Noise) {
+        for frame in self.power.chunks_exact_mut(BINS) {
+            for (p, n) in frame.iter_mut().zip(&noise.power) {
+                *p += *n as f32;
+            }
+        }
+    }
+
+    /// How far each frame's power in the speech band lies above `noise`'s there, dB.
+    pub fn above_noise_db(&self, noise: &Noise) -> Vec<f32> {
+        let (a, b) = (bin_of(BAND_HZ.0), bin_of(BAND_HZ.1));
+        let floor = noise.band().max(1e-30);
+        self.power
+            .chunks_exact(BINS)
+            .map(|p| {
+                let band: f64 = p[a..=b].iter().map(|&x| f64::from(x)).sum();
+                (10.0 * (band.max(1e-30) / floor).log10()) as f32
+            })
+            .collect()
+    }
+}
+
 /// Log mel energies of every frame, floored [`FLOOR`] under the loudest.
 fn log_mel(spectra: &Spectra, warp: f64) -> Vec<[f64; FILTERS]> {
     let bank = filterbank(warp);
@@ -418,5 +541,70 @@ mod tests {
             peak(&filterbank(1.0), 1000.0),
             peak(&filterbank(1.0), 1500.0)
         );
+    }
+
+    /// A 2 kHz tone at `amp` for 0.6 s between 0.2 s of silence either side, in noise of `noise`
+    /// amplitude (a fixed pseudo-random sequence, uniform).
+    fn tone_in_noise(amp: f32, noise: f32) -> Vec<f32> {
+        let mut state = 12345u32;
+        (0..RATE as usize)
+            .map(|n| {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let r = (state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
+                let t = n as f32 / RATE as f32;
+                let s = if (0.2..0.8).contains(&t) {
+                    amp * (2.0 * std::f32::consts::PI * 2000.0 * t).sin()
+                } else {
+                    0.0
+                };
+                s + noise * r
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_noise_is_measured_in_the_silence_and_lies_where_the_ratio_puts_it() {
+        // Tone power 0.125, uniform noise power 0.01²/3: 36 dB apart. After pre-emphasis the
+        // tone loses 2.4 dB and the noise in the speech band (100-4000 Hz, half of it) 1.4 dB
+        // and half its power: 38 dB.
+        let x = tone_in_noise(0.5, 0.01);
+        let spectra = spectra(&x, 5.0);
+        let noise = Noise::estimate(&spectra);
+        let below = noise.below_speech_db();
+        assert!((36.0..40.0).contains(&below), "{below:.1} dB");
+        let above = spectra.above_noise_db(&noise);
+        // Inside the silence the frames sit at the noise (within the 3 dB a frame of noise
+        // varies by); inside the tone far above it.
+        assert!(
+            above[10..30].iter().all(|a| a.abs() < 3.0),
+            "{:?}",
+            &above[10..30]
+        );
+        assert!(above[60..150].iter().all(|a| *a > 30.0));
+    }
+
+    #[test]
+    fn our_voice_gets_the_recordings_noise_at_the_recordings_ratio() {
+        let noisy = spectra(&tone_in_noise(0.5, 0.01), 5.0);
+        let noise = Noise::estimate(&noisy);
+        // Our voice: the same tone ten times quieter, in digital silence.
+        let quiet: Vec<f32> = tone_in_noise(0.05, 0.0);
+        let mut ours = spectra(&quiet, 5.0);
+        let scaled = noise.scaled_to(&ours);
+        ours.add_noise(&scaled);
+        let n = Noise::estimate(&ours);
+        assert!(
+            (n.below_speech_db() - noise.below_speech_db()).abs() < 1.0,
+            "{:.1} vs {:.1} dB",
+            n.below_speech_db(),
+            noise.below_speech_db()
+        );
+        // Its silence is now the noise, not digital silence.
+        let above = ours.above_noise_db(&scaled);
+        assert!(above[10..30].iter().all(|a| a.abs() < 1.0));
+        // No noise adds nothing.
+        let mut clean = spectra(&quiet, 5.0);
+        clean.add_noise(&Noise::none().scaled_to(&clean));
+        assert_eq!(clean, spectra(&quiet, 5.0));
     }
 }

@@ -11,10 +11,14 @@
 //! 2. [`features`]: mel cepstra with deltas, normalised per utterance, every 5 ms, on both
 //!    signals at 16 kHz; the recording's mel filters are scaled by the vocal-tract warp that
 //!    aligns it most cheaply (a woman's or a child's voice against our man's).
-//! 3. Silence: the recording's leading and trailing silence is cut off (both signals keep a
-//!    short margin of it), and the pauses the speaker made inside are found by energy: a
-//!    silence of 150 ms or more anywhere, a shorter one (80 ms or more beyond the closures our
-//!    voice makes there) only at a word boundary; inside a word it is a stop's closure.
+//! 3. Silence and noise: the recording's noise is measured (the mean spectrum of its quietest
+//!    frames) and a frame is silent where it is quiet or barely above that noise. Our voice is
+//!    heard with the same noise added, at the recording's ratio of speech to noise, so that a
+//!    weak sound the noise hides in the recording is hidden in our speech too. The recording's
+//!    leading and trailing silence is cut off (both signals keep a short margin of it), and the
+//!    pauses the speaker made inside are found: a silence of 150 ms or more anywhere, a
+//!    shorter one (80 ms or more beyond the silence our voice makes there: the closures of
+//!    stops) only at a word boundary; inside a word it is a stop's closure.
 //! 4. [`dtw`]: a first, slope-constrained warping; then the pause pass: each pause of the
 //!    recording is put at the word boundary the first path maps it to (a predicted pause takes
 //!    its length, a missing one is inserted), predicted pauses the speaker did not make are
@@ -58,7 +62,7 @@ use crate::speech::synth::open::open_voice;
 use crate::speech::synth::{Pcm, Synthesizer};
 use crate::speech::voice::VoiceProsody;
 use crate::speech::Phone;
-use features::{Features, RATE};
+use features::{Features, Noise, RATE};
 use layout::Layout;
 
 /// What can go wrong aligning a recording.
@@ -113,11 +117,20 @@ pub enum AlignError {
 pub struct AlignConfig {
     /// Frame hop of the features, ms.
     pub hop_ms: f64,
-    /// Frames more than this many dB below the recording's loudest frame (and above its
-    /// noise floor by less than [`AlignConfig::floor_margin_db`]) are silence.
+    /// Frames more than this many dB below the recording's loudest frame are silence.
     pub silence_db: f32,
-    /// Silence must be this far above the noise floor to count as sound, dB.
+    /// So are frames less than this far (dB) above the recording's noise, in the speech band
+    /// (100-4000 Hz; the noise is the mean spectrum of the recording's quietest twentieth of
+    /// frames). Our voice, with that noise added, is judged by the same rule.
     pub floor_margin_db: f32,
+    /// Our voice is heard with the recording's noise added (see [`AlignConfig::floor_margin_db`])
+    /// where the recording has at least this much silence (ms) before and after its speech
+    /// together; with less, its quietest frames are speech, not noise.
+    pub min_noise_ms: f64,
+    /// Nor is noise more than this far (dB) under the speech added: it hides nothing of our
+    /// voice, and against the silence of a clean recording our voice's own (digital) silence
+    /// fits as well.
+    pub max_noise_db: f64,
     /// The shortest silence inside the speech that counts as a pause, ms.
     pub min_pause_ms: f64,
     /// A shorter silence counts as a pause where it lies at a word boundary (within
@@ -157,7 +170,9 @@ impl Default for AlignConfig {
         Self {
             hop_ms: 5.0,
             silence_db: 40.0,
-            floor_margin_db: 10.0,
+            floor_margin_db: 3.0,
+            min_noise_ms: 100.0,
+            max_noise_db: 45.0,
             min_pause_ms: 150.0,
             min_short_pause_ms: 80.0,
             short_pause_reach_ms: 70.0,
@@ -245,6 +260,8 @@ struct Synthetic {
     docs: Vec<Document>,
     layout: Layout,
     features: Features,
+    /// Which of its frames are silent, by the recording's rule.
+    silence: SilenceMap,
 }
 
 /// One signal's frames and the stretch of them that is aligned.
@@ -329,15 +346,25 @@ impl Aligner {
         }
         let rec16 = to_analysis_rate(recording)?;
         let c = &self.config;
-        let first = self.synthesize(docs)?;
+        let spectra = features::spectra(&rec16, c.hop_ms);
+        let noise = Noise::estimate(&spectra);
+        let plain = features::from_spectra(&spectra, c.hop_ms, 1.0, c.silence_db);
+        let silence = SilenceMap::new(&plain, &spectra.above_noise_db(&noise), c);
+        let speech = silence.speech_region().ok_or(AlignError::Silent)?;
+        // The noise is heard where the speaker is silent; a recording cut so close around its
+        // speech that little silence is left has its quietest sounds taken for noise, and our
+        // voice is left clean. So it is where the noise is too quiet to hide anything.
+        let around_ms = (speech.start + plain.len() - speech.end) as f64 * c.hop_ms;
+        let noise = if around_ms >= c.min_noise_ms && noise.below_speech_db() <= c.max_noise_db {
+            noise
+        } else {
+            Noise::none()
+        };
+        let first = self.synthesize(docs, &noise)?;
         let (synth_start, synth_end) = first
             .layout
             .speech_span_ms()
             .ok_or(AlignError::NothingToSay)?;
-        let spectra = features::spectra(&rec16, c.hop_ms);
-        let plain = features::from_spectra(&spectra, c.hop_ms, 1.0, c.silence_db);
-        let silence = SilenceMap::new(&plain, c);
-        let speech = silence.speech_region().ok_or(AlignError::Silent)?;
         self.check_duration(&plain, &speech, synth_end - synth_start)?;
         let rec_region = widen(&speech, margin_frames(c), plain.len());
         let warp = self.choose_warp(&spectra, &first, &rec_region);
@@ -352,7 +379,7 @@ impl Aligner {
                 "{inserted} pause(s) the speaker made were placed between words"
             ));
         }
-        let second = self.synthesize(docs)?;
+        let second = self.synthesize(docs, &noise)?;
         let path = self.warp_regions(&rec, &rec_region, &second)?;
         let mut bounds = path.boundaries_ms(&second.layout);
         segment::reestimate(&mut bounds, &second.layout, &rec, &c.reestimation);
@@ -389,8 +416,11 @@ impl Aligner {
         Ok(())
     }
 
-    /// Our voice speaks `docs`; its features are computed with a silent pad either side.
-    fn synthesize(&self, docs: Vec<Document>) -> Result<Synthetic, AlignError> {
+    /// Our voice speaks `docs`; its features are computed with a silent pad either side, and
+    /// with the recording's `noise` added at the recording's ratio of speech to noise: our
+    /// voice heard in the speaker's room, so that what is too quiet to tell from the noise
+    /// there (a weak fricative, the tail of a vowel) is so in both signals.
+    fn synthesize(&self, docs: Vec<Document>, noise: &Noise) -> Result<Synthetic, AlignError> {
         let rate = self.voice.sample_rate();
         let pad = (PAD_MS / 1000.0 * f64::from(rate)).round() as usize;
         let mut samples = vec![0.0f32; pad];
@@ -407,13 +437,18 @@ impl Aligner {
         }
         let at_rate = resample(&samples, rate, RATE)?;
         let c = &self.config;
-        let mut features = features::extract(&at_rate, c.hop_ms, 1.0, c.silence_db);
+        let mut spectra = features::spectra(&at_rate, c.hop_ms);
+        let noise = noise.scaled_to(&spectra);
+        spectra.add_noise(&noise);
+        let mut features = features::from_spectra(&spectra, c.hop_ms, 1.0, c.silence_db);
         let expected = expected_voicing(&layout, features.len(), c.hop_ms);
         features.set_voicing(&expected, c.voicing_weight);
+        let silence = SilenceMap::new(&features, &spectra.above_noise_db(&noise), c);
         Ok(Synthetic {
             docs,
             layout,
             features,
+            silence,
         })
     }
 
@@ -491,7 +526,7 @@ impl Aligner {
             .collect();
         let mut wanted: Vec<Option<f64>> = vec![None; gaps.len()];
         let c = &self.config;
-        let synthetic_silence = SilenceMap::new(&s.features, c);
+        let synthetic_silence = &s.silence;
         for &(ps, pe) in pauses {
             let short = pe - ps < c.min_pause_ms;
             let reach = if short {
@@ -746,13 +781,16 @@ struct SilenceMap {
 }
 
 impl SilenceMap {
-    fn new(f: &Features, c: &AlignConfig) -> SilenceMap {
-        let mut sorted = f.energy_db.clone();
-        sorted.sort_by(f32::total_cmp);
-        let floor = sorted.get(sorted.len() / 20).copied().unwrap_or(-100.0);
-        let threshold = (-c.silence_db).max(floor + c.floor_margin_db);
+    /// A frame is silent where it lies more than `silence_db` under the loudest, or less than
+    /// `floor_margin_db` above the noise in the speech band (`above_noise_db`, per frame).
+    fn new(f: &Features, above_noise_db: &[f32], c: &AlignConfig) -> SilenceMap {
         SilenceMap {
-            silent: f.energy_db.iter().map(|&e| e < threshold).collect(),
+            silent: f
+                .energy_db
+                .iter()
+                .zip(above_noise_db)
+                .map(|(&e, &n)| e < -c.silence_db || n < c.floor_margin_db)
+                .collect(),
             hop_ms: f.hop_ms,
         }
     }
