@@ -5,12 +5,14 @@
 //! with the sound's RMS envelope (20 ms windows, 5 ms hops), line up within ±20 ms with a
 //! correlation of at least 0.3: neutral, in joy, in sadness and at an x-fast rate. The same
 //! holds for recorded voices that are not ours, aligned with their transcript
-//! (`record --audio`): one at about our rate and two faster ones.
+//! (`record --audio`): one at about our rate (clean, and in white noise 20 dB under it) and two
+//! faster ones.
 //! Needs the Festvox voice `kal` (`scripts/deps.sh`); runs on the software renderer.
 
 mod common;
 
 use common::av_sync::{pixel_track, MouthRegion, PixelTrack};
+use common::noise::{add_noise, NoiseKind};
 use std::path::PathBuf;
 use std::process::Command;
 use talking_head::face::HeadModel;
@@ -140,6 +142,38 @@ fn a_recorded_voice_that_is_not_ours_too() {
 fn a_faster_recorded_voice_too() {
     let espeak = clip("espeak");
     check(&[("espeak-ng", vec![TEXT, "--audio", espeak.as_str()])]);
+}
+
+/// The ked recording as a laptop's microphone would give it: white noise 20 dB under the
+/// speech (by mean power over the reference's phones), written as a WAV and recorded with.
+/// The video's sound is that noisy recording, and the mouth still meets it.
+#[test]
+fn a_recorded_voice_in_noise_too() {
+    let flac = clip("ked");
+    let mut pcm = talking_head::audio::decode::read_audio(std::path::Path::new(&flac))
+        .expect("decode")
+        .mono();
+    let json = std::fs::read_to_string(std::path::Path::new(&flac).with_extension("json"))
+        .expect("reference");
+    let reference: serde_json::Value = serde_json::from_str(&json).expect("reference JSON");
+    let rate = f64::from(pcm.sample_rate);
+    let speech: Vec<std::ops::Range<usize>> = reference["phones"]
+        .as_array()
+        .expect("phones")
+        .iter()
+        .filter(|p| p[0] != "pau")
+        .map(|p| {
+            let t = |i: usize| (p[i].as_f64().expect("time") * rate) as usize;
+            t(1)..t(2)
+        })
+        .collect();
+    add_noise(&mut pcm.samples, &speech, NoiseKind::White, 20.0, 5);
+    let wav = temp("ked-in-noise.wav");
+    talking_head::audio::wav::write_wav(&wav, &pcm, None).expect("write");
+    check(&[(
+        "ked in noise",
+        vec![TEXT, "--audio", wav.to_str().expect("path")],
+    )]);
 }
 
 /// Festival's HTS slt (a woman, 15 % faster than ked). The mouth in the pixels led her by
