@@ -11,10 +11,13 @@
 //!         [--voicing-weight 2] [--exclude-into p,t,k] [--reest-iterations 2]
 //!         [--by-class] [--reest-reach 60] [--reest-states 3] [--reest-blend 0.5]
 //!         [--reest-energy 1] [--short-pause 80] [--short-pause-reach 70]
-//!         [--onset-shift -8] [--noise white:20] [--floor-margin 10]
+//!         [--onset-shift -8] [--noise white:20] [--floor-margin 3]
+//!         [--max-noise-db 45]
 //!
 //! `--noise KIND:SNR` adds noise (`white` or `pink`) to every clip first, its power SNR dB under
-//! the mean power of the reference's phones (pauses left out); the same noise on every run.
+//! the mean power of the reference's phones (pauses left out); the same noise for a clip on every
+//! run.
+//! `--max-noise-db -1000` keeps our voice clean whatever the recording's noise.
 //! `--detail` prints each clip's share within 20 ms and, under it, every boundary farther off.
 //! `--exclude-into p,t,k` leaves out the boundaries into those reference phones (espeak-ng
 //! reports voiceless stops' phoneme events after their closure has begun).
@@ -58,6 +61,7 @@ struct Options {
     onset_shift_ms: Option<f64>,
     noise: Option<(noise::NoiseKind, f64)>,
     floor_margin_db: Option<f32>,
+    max_noise_db: Option<f64>,
 }
 
 fn options() -> Result<Options, String> {
@@ -80,6 +84,7 @@ fn options() -> Result<Options, String> {
         onset_shift_ms: None,
         noise: None,
         floor_margin_db: None,
+        max_noise_db: None,
     };
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -139,6 +144,10 @@ fn options() -> Result<Options, String> {
             "--floor-margin" => {
                 let v = args.next().ok_or("--floor-margin needs dB")?;
                 o.floor_margin_db = Some(v.parse().map_err(|_| "bad --floor-margin")?);
+            }
+            "--max-noise-db" => {
+                let v = args.next().ok_or("--max-noise-db needs dB")?;
+                o.max_noise_db = Some(v.parse().map_err(|_| "bad --max-noise-db")?);
             }
             "--noise" => {
                 let v = args.next().ok_or("--noise needs KIND:SNR")?;
@@ -283,6 +292,9 @@ fn main() -> Result<(), String> {
     if let Some(w) = &o.warps {
         aligner.config.warps = w.clone();
     }
+    if let Some(m) = o.max_noise_db {
+        aligner.config.max_noise_db = m;
+    }
     if let Some(m) = o.floor_margin_db {
         aligner.config.floor_margin_db = m;
     }
@@ -332,7 +344,16 @@ fn main() -> Result<(), String> {
                     .filter(|p| p.0 != "pau")
                     .map(|p| (p.1 * rate) as usize..(p.2 * rate) as usize)
                     .collect();
-                let seed = wav.to_string_lossy().bytes().map(u64::from).sum::<u64>();
+                // The same noise for a clip wherever the clips lie: seeded by VOICE/NN.
+                let name = [wav.parent().and_then(|p| p.file_name()), wav.file_stem()]
+                    .map(|c| {
+                        c.map(|c| c.to_string_lossy().into_owned())
+                            .unwrap_or_default()
+                    })
+                    .join("/");
+                let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                    (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                });
                 noise::add_noise(&mut rec.samples, &speech, kind, snr, seed);
             }
             let a = aligner

@@ -8,6 +8,10 @@
 //! read with filters 10 % higher); log energies are floored 70 dB under the utterance's
 //! loudest filter so that digital silence and a quiet room look alike; a DCT gives c0-c12.
 //! Deltas are the regression slope over ±20 ms.
+//!
+//! [`Noise`] is a recording's noise (the mean spectrum of its quietest frames), which
+//! [`Spectra::add_noise`] puts into our voice's spectra at the recording's ratio of speech to
+//! noise and [`Spectra::above_noise_db`] measures every frame against.
 
 use crate::speech::analysis_formant::fft;
 
@@ -213,7 +217,7 @@ pub fn spectra(samples: &[f32], hop_ms: f64) -> Spectra {
     Spectra { power }
 }
 
-/// Frames counted as a recording's noise: its quietest tenth by power.
+/// Frames counted as a recording's noise: its quietest twentieth by power.
 const NOISE_SHARE: f64 = 0.05;
 /// The speech band the signal is compared with its noise in, Hz.
 const BAND_HZ: (f64, f64) = (100.0, 4000.0);
@@ -234,7 +238,7 @@ pub struct Noise {
 
 impl Noise {
     /// The noise of the recording whose spectra are `spectra`: the mean spectrum of its
-    /// quietest tenth of frames.
+    /// quietest twentieth of frames.
     pub fn estimate(spectra: &Spectra) -> Noise {
         let totals = spectra.totals();
         let mut order: Vec<usize> = (0..totals.len()).collect();
