@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::noise::{add_noise, noise, NoiseKind};
+use common::noise::{add_noise, noise, speech_of, NoiseKind};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -185,13 +185,7 @@ fn foreign_voices_are_aligned_within_20_ms_at_most_boundaries() {
 fn noisy(clip: &str, kind: NoiseKind, snr_db: f64) -> Pcm {
     let r = reference(clip);
     let mut rec = read_audio(&data(clip)).expect("decode").mono();
-    let rate = f64::from(rec.sample_rate);
-    let speech: Vec<std::ops::Range<usize>> = r
-        .phones
-        .iter()
-        .filter(|p| p.0 != "pau")
-        .map(|p| (p.1 * rate) as usize..(p.2 * rate) as usize)
-        .collect();
+    let speech = speech_of(&r.phones, rec.sample_rate);
     add_noise(&mut rec.samples, &speech, kind, snr_db, 3);
     rec
 }

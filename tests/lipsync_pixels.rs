@@ -12,7 +12,7 @@
 mod common;
 
 use common::av_sync::{pixel_track, MouthRegion, PixelTrack};
-use common::noise::{add_noise, NoiseKind};
+use common::noise::{add_noise, speech_of, NoiseKind};
 use std::path::PathBuf;
 use std::process::Command;
 use talking_head::face::HeadModel;
@@ -156,17 +156,9 @@ fn a_recorded_voice_in_noise_too() {
     let json = std::fs::read_to_string(std::path::Path::new(&flac).with_extension("json"))
         .expect("reference");
     let reference: serde_json::Value = serde_json::from_str(&json).expect("reference JSON");
-    let rate = f64::from(pcm.sample_rate);
-    let speech: Vec<std::ops::Range<usize>> = reference["phones"]
-        .as_array()
-        .expect("phones")
-        .iter()
-        .filter(|p| p[0] != "pau")
-        .map(|p| {
-            let t = |i: usize| (p[i].as_f64().expect("time") * rate) as usize;
-            t(1)..t(2)
-        })
-        .collect();
+    let phones: Vec<(String, f64, f64)> =
+        serde_json::from_value(reference["phones"].clone()).expect("phones");
+    let speech = speech_of(&phones, pcm.sample_rate);
     add_noise(&mut pcm.samples, &speech, NoiseKind::White, 20.0, 5);
     let wav = temp("ked-in-noise.wav");
     talking_head::audio::wav::write_wav(&wav, &pcm, None).expect("write");

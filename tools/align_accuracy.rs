@@ -64,6 +64,15 @@ struct Options {
     max_noise_db: Option<f64>,
 }
 
+/// The number that follows the option `name`.
+fn number<T: std::str::FromStr>(
+    args: &mut impl Iterator<Item = String>,
+    name: &str,
+) -> Result<T, String> {
+    let v = args.next().ok_or(format!("{name} needs a number"))?;
+    v.parse().map_err(|_| format!("bad {name} {v:?}"))
+}
+
 fn options() -> Result<Options, String> {
     let mut args = std::env::args().skip(1);
     let mut o = Options {
@@ -119,36 +128,14 @@ fn options() -> Result<Options, String> {
                     .map(String::from)
                     .collect()
             }
-            "--voicing-weight" => {
-                let w = args.next().ok_or("--voicing-weight needs a number")?;
-                o.voicing_weight = Some(w.parse().map_err(|_| "bad --voicing-weight")?);
-            }
-            "--hop" => {
-                let h = args.next().ok_or("--hop needs ms")?;
-                o.hop_ms = Some(h.parse().map_err(|_| "bad --hop")?);
-            }
-            "--onset-shift" => {
-                let v = args.next().ok_or("--onset-shift needs ms")?;
-                o.onset_shift_ms = Some(v.parse().map_err(|_| "bad --onset-shift")?);
-            }
-            "--short-pause" | "--short-pause-reach" => {
-                let v = args.next().ok_or(format!("{a} needs ms"))?;
-                let v: f64 = v.parse().map_err(|_| format!("bad {a}"))?;
-                if a == "--short-pause" {
-                    o.short_pause_ms = Some(v);
-                } else {
-                    o.short_pause_reach_ms = Some(v);
-                }
-            }
+            "--voicing-weight" => o.voicing_weight = Some(number(&mut args, &a)?),
+            "--hop" => o.hop_ms = Some(number(&mut args, &a)?),
+            "--onset-shift" => o.onset_shift_ms = Some(number(&mut args, &a)?),
+            "--short-pause" => o.short_pause_ms = Some(number(&mut args, &a)?),
+            "--short-pause-reach" => o.short_pause_reach_ms = Some(number(&mut args, &a)?),
             "--detail" => o.detail = true,
-            "--floor-margin" => {
-                let v = args.next().ok_or("--floor-margin needs dB")?;
-                o.floor_margin_db = Some(v.parse().map_err(|_| "bad --floor-margin")?);
-            }
-            "--max-noise-db" => {
-                let v = args.next().ok_or("--max-noise-db needs dB")?;
-                o.max_noise_db = Some(v.parse().map_err(|_| "bad --max-noise-db")?);
-            }
+            "--floor-margin" => o.floor_margin_db = Some(number(&mut args, &a)?),
+            "--max-noise-db" => o.max_noise_db = Some(number(&mut args, &a)?),
             "--noise" => {
                 let v = args.next().ok_or("--noise needs KIND:SNR")?;
                 let (kind, snr) = v.split_once(':').ok_or("--noise needs KIND:SNR")?;
@@ -161,8 +148,7 @@ fn options() -> Result<Options, String> {
             }
             "--reest-iterations" | "--reest-reach" | "--reest-states" | "--reest-blend"
             | "--reest-energy" => {
-                let v = args.next().ok_or("a --reest- option needs a number")?;
-                let v: f64 = v.parse().map_err(|_| format!("bad {a}"))?;
+                let v = number(&mut args, &a)?;
                 o.reestimation.push((a.clone(), v));
             }
             _ => o.dir = PathBuf::from(a),
@@ -337,13 +323,7 @@ fn main() -> Result<(), String> {
         for (wav, reference) in &list {
             let mut rec = read_audio(wav).map_err(|e| e.to_string())?.mono();
             if let Some((kind, snr)) = o.noise {
-                let rate = f64::from(rec.sample_rate);
-                let speech: Vec<std::ops::Range<usize>> = reference
-                    .phones
-                    .iter()
-                    .filter(|p| p.0 != "pau")
-                    .map(|p| (p.1 * rate) as usize..(p.2 * rate) as usize)
-                    .collect();
+                let speech = noise::speech_of(&reference.phones, rec.sample_rate);
                 // The same noise for a clip wherever the clips lie: seeded by VOICE/NN.
                 let name = [wav.parent().and_then(|p| p.file_name()), wav.file_stem()]
                     .map(|c| {

@@ -243,6 +243,7 @@ impl Noise {
         let totals = spectra.totals();
         let mut order: Vec<usize> = (0..totals.len()).collect();
         order.sort_by(|&a, &b| totals[a].total_cmp(&totals[b]));
+        let sorted: Vec<f64> = order.iter().map(|&k| totals[k]).collect();
         let take = ((order.len() as f64 * NOISE_SHARE).ceil() as usize).min(order.len());
         let mut power = vec![0.0f64; BINS];
         for &k in &order[..take] {
@@ -258,7 +259,7 @@ impl Noise {
         }
         Noise {
             power,
-            level: spectra.speech_level(),
+            level: loud(&sorted),
         }
     }
 
@@ -298,6 +299,14 @@ impl Noise {
     }
 }
 
+/// The 95th percentile of frame powers sorted from the quietest.
+fn loud(sorted: &[f64]) -> f64 {
+    sorted
+        .get(((sorted.len() as f64 * 0.95) as usize).min(sorted.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0)
+}
+
 impl Spectra {
     /// Each frame's total power.
     fn totals(&self) -> Vec<f64> {
@@ -311,9 +320,7 @@ impl Spectra {
     pub fn speech_level(&self) -> f64 {
         let mut t = self.totals();
         t.sort_by(f64::total_cmp);
-        t.get(((t.len() as f64 * 0.95) as usize).min(t.len().saturating_sub(1)))
-            .copied()
-            .unwrap_or(0.0)
+        loud(&t)
     }
 
     /// Adds `noise` to every frame. Power adds: the cross terms of two independent signals

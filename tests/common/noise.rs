@@ -74,6 +74,17 @@ pub fn noise(kind: NoiseKind, n: usize, seed: u64) -> Vec<f64> {
     out
 }
 
+/// The samples (at `rate` Hz) that a reference's phones (name, start s, end s) cover, its pauses
+/// (`pau`) left out: the speech that [`add_noise`] measures the ratio against.
+pub fn speech_of(phones: &[(String, f64, f64)], rate: u32) -> Vec<std::ops::Range<usize>> {
+    let at = |s: f64| (s * f64::from(rate)) as usize;
+    phones
+        .iter()
+        .filter(|p| p.0 != "pau")
+        .map(|p| at(p.1)..at(p.2))
+        .collect()
+}
+
 /// Adds noise to `samples` so that the speech in them (the samples in `speech`, ranges of
 /// sample indices) is `snr_db` louder than the noise, by mean power.
 pub fn add_noise(
